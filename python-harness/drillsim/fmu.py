@@ -1,0 +1,265 @@
+"""Run the Drillstring FMU through FMPy.
+
+A thin layer over :func:`fmpy.simulate_fmu` that
+
+* finds the FMU (``dist/Drillstring.fmu`` of this repository, or the file
+  named by the environment variable ``DRILLSIM_FMU``),
+* accepts enumeration start values by item name
+  (``{'drive_mode': 'torque', 'initial_state': 'steady'}``), mapped through
+  the ``TypeDefinitions`` of the FMU's modelDescription.xml,
+* records every output by default,
+* steps the FMU at a fixed communication step and records a possibly coarser
+  output interval,
+* fails early with a ``ValueError`` that names the variable or item.
+
+All values are in the FMU's SI units (rad/s, N, N.m, m, s).  FMPy's own
+``(value, unit)`` tuples still work for Real start values, e.g.
+``{'drive_speed': (60, 'rpm')}``.
+"""
+
+import difflib
+import functools
+import logging
+import os
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["SimulationError", "default_fmu_path", "model_description", "output_names",
+           "resolve_start_values", "simulate", "units"]
+
+#: Environment variable that overrides the FMU location.
+FMU_ENV = "DRILLSIM_FMU"
+
+_SETTABLE = ("parameter", "input")
+
+_log = logging.getLogger(__name__)
+
+
+class SimulationError(RuntimeError):
+    """The FMU failed (an FMI call returned an error); the message carries the FMU's log."""
+
+
+def default_fmu_path():
+    """Path of the FMU to run: ``$DRILLSIM_FMU`` if set, else ``<repo>/dist/Drillstring.fmu``."""
+    env = os.environ.get(FMU_ENV)
+    if env:
+        return Path(env).expanduser()
+    return Path(__file__).resolve().parents[2] / "dist" / "Drillstring.fmu"
+
+
+def _fmu_file(fmu):
+    path = Path(fmu) if fmu is not None else default_fmu_path()
+    if not path.exists():
+        raise FileNotFoundError(
+            f"no FMU at {path} (build it with 'make fmu' or set {FMU_ENV} to an FMU file)")
+    return path
+
+
+def model_description(fmu=None):
+    """The parsed modelDescription (:class:`fmpy.model_description.ModelDescription`).
+
+    ``fmu`` is an .fmu file, an unzipped FMU directory or a modelDescription.xml;
+    default :func:`default_fmu_path`.  Parsed once per file version (cached on
+    path and modification time).
+    """
+    path = _fmu_file(fmu).resolve()
+    return _read_model_description(str(path), path.stat().st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=8)
+def _read_model_description(path, mtime_ns):
+    from fmpy import read_model_description
+    return read_model_description(path, validate=False)
+
+
+def _variables(md):
+    return {v.name: v for v in md.modelVariables}
+
+
+def _unknown(name, names, what="variable"):
+    close = difflib.get_close_matches(name, names, n=3)
+    hint = f"; did you mean {', '.join(close)}?" if close else ""
+    return ValueError(f"unknown {what} '{name}'{hint}")
+
+
+def output_names(md):
+    """Names of all variables with causality 'output', in modelDescription order."""
+    return [v.name for v in md.modelVariables if v.causality == "output"]
+
+
+def units(md):
+    """Dictionary name -> unit string ('' for none) of all variables, plus 'time': 's'."""
+    out = {"time": "s"}
+    for v in md.modelVariables:
+        unit = v.unit
+        if unit is None and v.declaredType is not None:
+            unit = getattr(v.declaredType, "unit", None)
+        out[v.name] = unit or ""
+    return out
+
+
+def _enumeration_value(var, value):
+    items = {item.name: int(item.value) for item in var.declaredType.items}
+    if isinstance(value, str):
+        if value in items:
+            return items[value]
+        if value.strip().lstrip("+-").isdigit() and int(value) in items.values():
+            return int(value)
+    elif isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        if int(value) in items.values():
+            return int(value)
+    choices = ", ".join(f"{n} ({v})" for n, v in items.items())
+    raise ValueError(f"{var.name}: unknown {var.declaredType.name} item {value!r}; "
+                     f"choose one of {choices}")
+
+
+def resolve_start_values(md, start_values):
+    """Check start values against the modelDescription and map enumeration names.
+
+    Parameters
+    ----------
+    md : fmpy ModelDescription
+    start_values : dict
+        name -> value in the variable's SI unit; an Enumeration takes its item
+        name ('torque') or its integer value (2).
+
+    Returns
+    -------
+    dict
+        A new dict ready for :func:`fmpy.simulate_fmu`.
+
+    Raises
+    ------
+    ValueError
+        Unknown variable, a variable that is not a parameter or input, or an
+        unknown enumeration item.
+    """
+    variables = _variables(md)
+    resolved = {}
+    for name, value in (start_values or {}).items():
+        var = variables.get(name)
+        if var is None:
+            raise _unknown(name, list(variables))
+        if var.causality not in _SETTABLE:
+            raise ValueError(f"{name} has causality '{var.causality}' and cannot be given a "
+                             "start value (only parameters and inputs can)")
+        if var.type == "Enumeration":
+            value = _enumeration_value(var, value)
+        resolved[name] = value
+    return resolved
+
+
+def _check_input(md, signals):
+    if signals is None:
+        return
+    names = getattr(getattr(signals, "dtype", None), "names", None)
+    if not names or names[0] != "time":
+        raise ValueError("input must be a structured numpy array whose first field is 'time'")
+    variables = _variables(md)
+    for name in names[1:]:
+        var = variables.get(name)
+        if var is None:
+            raise _unknown(name, [v.name for v in md.modelVariables if v.causality == "input"],
+                           "input")
+        if var.causality != "input":
+            raise ValueError(f"input signal {name} has causality '{var.causality}', not 'input'")
+
+
+def _check_outputs(md, outputs):
+    if outputs is None:
+        return output_names(md)
+    names = list(_variables(md))
+    for name in outputs:
+        if name not in names:
+            raise _unknown(name, names)
+    return list(outputs)
+
+
+def _decimation(step_size, output_interval):
+    ratio = output_interval / step_size
+    k = int(round(ratio))
+    if k < 1 or abs(ratio - k) > 1e-9 * ratio:
+        raise ValueError(f"output_interval ({output_interval} s) must be a whole multiple of "
+                         f"step_size ({step_size} s)")
+    return k
+
+
+def simulate(start_values, stop_time=None, step_size=1e-3, output_interval=None, input=None,
+             fmu=None, outputs=None, start_time=0.0):
+    """Simulate the FMU in Co-Simulation and return FMPy's structured result.
+
+    Parameters
+    ----------
+    start_values : dict or None
+        Parameter and input start values, name -> value in SI units;
+        enumerations by item name (see :func:`resolve_start_values`).
+    stop_time : float, s
+        End of the simulation; default the FMU's DefaultExperiment stopTime.
+    step_size : float, s
+        Communication step: ``fmi2DoStep`` is called with this h (1 ms default,
+        the HIL-style rate).
+    output_interval : float, s
+        Interval of the recorded rows, a whole multiple of ``step_size``;
+        default ``step_size``.  The last row is always at ``stop_time``.
+    input : numpy structured array, optional
+        Input signals in the FMPy convention: first field 'time' [s], then one
+        field per FMU input (e.g. 'drive_speed' [rad/s]); interpolated linearly.
+    fmu : path, optional
+        FMU file; default :func:`default_fmu_path`.
+    outputs : list of str, optional
+        Variables to record; default every output.
+    start_time : float, s
+
+    Returns
+    -------
+    numpy structured array
+        Field 'time' [s] then one field per recorded variable (Booleans as bool).
+
+    Raises
+    ------
+    FileNotFoundError
+        No FMU file.
+    ValueError
+        Unknown variable, item, input or output, or inconsistent step sizes.
+    SimulationError
+        An FMI call failed; the message includes the FMU's error log.
+        (FMU warnings of a successful run go to the 'drillsim.fmu' logger.)
+    """
+    path = _fmu_file(fmu)
+    md = model_description(path)
+    values = resolve_start_values(md, start_values)
+    _check_input(md, input)
+    recorded = _check_outputs(md, outputs)
+    if not step_size > 0:
+        raise ValueError(f"step_size ({step_size} s) must be positive")
+    if stop_time is None:
+        stop_time = float(md.defaultExperiment.stopTime)
+    if not stop_time > start_time:
+        raise ValueError(f"stop_time ({stop_time} s) must be after start_time ({start_time} s)")
+    k = _decimation(step_size, output_interval if output_interval is not None else step_size)
+
+    from fmpy import simulate_fmu
+    log = []
+
+    def logger(env, instance, status, category, message):
+        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        log.append((int(status), text))
+        if int(status) in (1, 2):  # fmi2Warning, fmi2Discard
+            _log.warning("FMU: %s", text)
+
+    try:
+        result = simulate_fmu(str(path), start_time=start_time, stop_time=stop_time,
+                              output_interval=step_size, start_values=values, input=input,
+                              output=recorded, fmi_type="CoSimulation", logger=logger,
+                              model_description=md)
+    except Exception as exc:
+        messages = [text for status, text in log if status >= 1] or [text for _, text in log[-5:]]
+        detail = ("\n  FMU log: " + "\n  FMU log: ".join(messages)) if messages else ""
+        raise SimulationError(f"simulation of {path.name} failed: {exc}{detail}") from exc
+    if k > 1:
+        rows = np.arange(0, len(result), k)
+        if rows[-1] != len(result) - 1:
+            rows = np.append(rows, len(result) - 1)
+        result = result[rows]
+    return result
