@@ -1,0 +1,49 @@
+# The two commands a user needs: `make demo` and `make test` (both set up what is missing).
+PYTHON_SYS ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+BUILD := _build
+FMU := dist/Drillstring.fmu
+DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind
+
+.PHONY: all setup system-packages fmu demo test bench clean
+
+all: fmu
+
+# Debian packages: installed only when one is missing (needs root, as on CI)
+system-packages:
+	@missing=""; for p in $(DEBIAN_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q $$missing; \
+	fi
+
+$(VENV)/.installed: requirements.txt python-harness/pyproject.toml | system-packages
+	$(PYTHON_SYS) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r requirements.txt
+	$(PY) -m pip install -q --no-deps -e python-harness
+	touch $@
+
+setup: system-packages $(VENV)/.installed
+
+FMI_HEADERS = $(shell $(PY) -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))")
+
+fmu: setup
+	@mkdir -p $(BUILD)
+	cmake -S build -B $(BUILD)/cmake -DFMI_HEADERS=$(FMI_HEADERS) -DFMU_DIR=$(CURDIR)/$(BUILD)/fmu \
+	  -DPython3_EXECUTABLE=$(CURDIR)/$(PY) -DCMAKE_BUILD_TYPE=Release > $(BUILD)/cmake.log || (cat $(BUILD)/cmake.log; exit 1)
+	cmake --build $(BUILD)/cmake -j2
+	$(PY) build/package_fmu.py $(BUILD)/fmu $(FMU)
+
+demo: fmu
+	$(VENV)/bin/drillsim demo --out out/demo
+
+test: fmu
+	$(PY) -m pytest tests -q
+
+bench: fmu
+	$(PY) bench/run_bench.py
+
+clean:
+	rm -rf $(BUILD) dist out

@@ -1,0 +1,623 @@
+/* Generic FMI 2.0 Co-Simulation layer: instance lifecycle, call-sequence state
+ * machine, get/set with type, causality and range checks, the step loop and logging.
+ * It knows no physics: the model is reached only through Instance.ops. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "instance.h"
+
+#define ALL_STATES                                                                          \
+    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | \
+     STATE_TERMINATED | STATE_ERROR)
+#define MASK_GET (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
+#define MASK_SET (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
+
+/* A relative tolerance on the communication point: masters accumulate t += h */
+#define TIME_TOLERANCE 1e-9
+
+static const char *state_name(FmiState s)
+{
+    switch (s) {
+    case STATE_INSTANTIATED: return "Instantiated";
+    case STATE_INITIALIZATION: return "InitializationMode";
+    case STATE_STEP_COMPLETE: return "StepComplete";
+    case STATE_STEP_FAILED: return "StepFailed";
+    case STATE_TERMINATED: return "Terminated";
+    case STATE_ERROR: return "Error";
+    case STATE_FATAL: return "Fatal";
+    }
+    return "?";
+}
+
+static const char *category_name(LogCategory c)
+{
+    switch (c) {
+    case LOG_STATUS_ERROR: return "logStatusError";
+    case LOG_STATUS_WARNING: return "logStatusWarning";
+    case LOG_EVENTS: return "logEvents";
+    case LOG_SOLVER: return "logSolver";
+    case LOG_CALLS: return "logCalls";
+    }
+    return "logAll";
+}
+
+void instance_log(Instance *inst, fmi2Status status, LogCategory category, const char *fmt, ...)
+{
+    char message[1024];
+    va_list args;
+    char *p;
+    int always = category == LOG_STATUS_ERROR || category == LOG_STATUS_WARNING;
+
+    if (!inst || !inst->logger) return;
+    if (!always && !(inst->logging_on && (inst->log_categories & category))) return;
+    va_start(args, fmt);
+    vsnprintf(message, sizeof message, fmt, args);
+    va_end(args);
+    /* the message reaches the importer as a format string: keep it free of '%' */
+    for (p = message; *p; p++)
+        if (*p == '%') *p = '#';
+    inst->logger(inst->environment, inst->name, status, category_name(category), message);
+}
+
+/* The call-sequence check: every entry point names itself and its allowed states. */
+static int bad_state(Instance *inst, const char *fn, unsigned int mask)
+{
+    if (!inst) return 1;
+    if (inst->state & mask) return 0;
+    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: illegal call in state %s", fn, state_name(inst->state));
+    return 1;
+}
+
+static fmi2Status fail(Instance *inst, FmiState new_state)
+{
+    inst->state = new_state;
+    return fmi2Error;
+}
+
+static void set_start_values(Instance *inst)
+{
+    int i;
+    memset(inst->values, 0, sizeof inst->values);
+    for (i = 0; i < VARIABLE_COUNT; i++)
+        inst->values[VARIABLES[i].vr] = VARIABLES[i].start;
+}
+
+static void free_model(Instance *inst)
+{
+    if (inst->ops && inst->model) inst->ops->free(inst->model);
+    inst->model = NULL;
+    inst->ops = NULL;
+}
+
+/* ---- range checks from the variable table ------------------------------------ */
+
+static int check_range(Instance *inst, const VariableInfo *v, double x, const char *fn)
+{
+    if (v->has_min && x < v->min) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s = %.17g %s is below its minimum %.17g", fn, v->name,
+                     x, v->unit, v->min);
+        return 1;
+    }
+    if (v->has_max && x > v->max) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s = %.17g %s is above its maximum %.17g", fn, v->name,
+                     x, v->unit, v->max);
+        return 1;
+    }
+    if (v->type == TYPE_ENUMERATION && !enumeration_item(v->declared_type, (int)x)) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s = %d is not an item of %s", fn, v->name, (int)x,
+                     v->declared_type);
+        return 1;
+    }
+    return 0;
+}
+
+static int check_all_ranges(Instance *inst, const char *fn)
+{
+    int i, bad = 0;
+    for (i = 0; i < VARIABLE_COUNT; i++) {
+        const VariableInfo *v = &VARIABLES[i];
+        if (v->causality == CAUSALITY_PARAMETER || v->causality == CAUSALITY_INPUT)
+            bad |= check_range(inst, v, inst->values[v->vr], fn);
+    }
+    return bad;
+}
+
+/* Build the model from the current parameters (validate + create). */
+static int build_model(Instance *inst, const char *fn)
+{
+    const ModelOps *ops;
+    free_model(inst);
+    if (check_all_ranges(inst, fn)) return 1;
+    ops = model_ops((int)V(inst, model));
+    if (!ops) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: model = %d (%s) is not available in this FMU", fn,
+                     (int)V(inst, model), enumeration_item("ModelKind", (int)V(inst, model)));
+        return 1;
+    }
+    if (ops->validate(inst)) return 1;
+    inst->time = inst->start_time;
+    if (ops->create(inst, &inst->model)) {
+        if (inst->model) ops->free(inst->model);
+        inst->model = NULL;
+        return 1;
+    }
+    inst->ops = ops;
+    inst->inputs_changed = 0;
+    inst->energy_valid = 0;
+    return 0;
+}
+
+/* ---- lifecycle ------------------------------------------------------------------ */
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[])
+{
+    Instance *inst = (Instance *)c;
+    size_t i;
+    if (bad_state(inst, "fmi2SetDebugLogging", ALL_STATES)) return fmi2Error;
+    inst->logging_on = loggingOn;
+    if (nCategories == 0) {
+        inst->log_categories = loggingOn ? ~0u : 0u;
+        return fmi2OK;
+    }
+    for (i = 0; i < nCategories; i++) {
+        unsigned int bit = 0;
+        LogCategory k;
+        for (k = LOG_STATUS_ERROR; k <= LOG_CALLS; k <<= 1)
+            if (categories[i] && strcmp(categories[i], category_name(k)) == 0) bit = k;
+        if (!bit) {
+            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetDebugLogging: unknown log category \"%s\"",
+                         categories[i] ? categories[i] : "(null)");
+            return fmi2Error;
+        }
+        if (loggingOn)
+            inst->log_categories |= bit;
+        else
+            inst->log_categories &= ~bit;
+    }
+    return fmi2OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn)
+{
+    Instance *inst;
+    fmi2CallbackLogger logger = functions ? functions->logger : NULL;
+    void *env = functions ? functions->componentEnvironment : NULL;
+    (void)visible;
+    (void)fmuResourceLocation; /* no resources are read (yet) */
+
+    if (!instanceName || !*instanceName) {
+        if (logger) logger(env, "?", fmi2Error, "logStatusError", "fmi2Instantiate: instanceName must be non-empty");
+        return NULL;
+    }
+    if (fmuType != fmi2CoSimulation) {
+        if (logger) logger(env, instanceName, fmi2Error, "logStatusError",
+                           "fmi2Instantiate: this FMU supports Co-Simulation only (fmuType = fmi2ModelExchange)");
+        return NULL;
+    }
+    if (!fmuGUID || strcmp(fmuGUID, MODEL_GUID) != 0) {
+        if (logger) logger(env, instanceName, fmi2Error, "logStatusError",
+                           "fmi2Instantiate: the GUID does not match this binary's modelDescription.xml");
+        return NULL;
+    }
+    inst = (Instance *)calloc(1, sizeof *inst);
+    if (!inst) return NULL;
+    inst->name = (char *)malloc(strlen(instanceName) + 1);
+    if (!inst->name) {
+        free(inst);
+        return NULL;
+    }
+    strcpy(inst->name, instanceName);
+    inst->logger = logger;
+    inst->environment = env;
+    inst->logging_on = loggingOn;
+    inst->log_categories = loggingOn ? ~0u : 0u;
+    inst->state = STATE_INSTANTIATED;
+    set_start_values(inst);
+    instance_log(inst, fmi2OK, LOG_CALLS, "fmi2Instantiate: %s", instanceName);
+    return inst;
+}
+
+void fmi2FreeInstance(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (!inst) return;
+    free_model(inst);
+    free(inst->name);
+    free(inst);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+{
+    Instance *inst = (Instance *)c;
+    (void)stopTimeDefined;
+    (void)stopTime;
+    if (bad_state(inst, "fmi2SetupExperiment", STATE_INSTANTIATED)) return fmi2Error;
+    if (!isfinite(startTime)) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetupExperiment: startTime = %g is not finite", startTime);
+        return fail(inst, STATE_ERROR);
+    }
+    /* an importer's tolerance tightens ours, never loosens it */
+    if (toleranceDefined && isfinite(tolerance) && tolerance > 0 && tolerance < V(inst, rel_tolerance))
+        V(inst, rel_tolerance) = tolerance;
+    inst->start_time = startTime;
+    inst->time = startTime;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (bad_state(inst, "fmi2EnterInitializationMode", STATE_INSTANTIATED)) return fmi2Error;
+    inst->state = STATE_INITIALIZATION;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (bad_state(inst, "fmi2ExitInitializationMode", STATE_INITIALIZATION)) return fmi2Error;
+    if ((!inst->model || inst->inputs_changed) && build_model(inst, "fmi2ExitInitializationMode"))
+        return fail(inst, STATE_ERROR);
+    inst->state = STATE_STEP_COMPLETE;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (bad_state(inst, "fmi2Terminate", STATE_STEP_COMPLETE | STATE_STEP_FAILED)) return fmi2Error;
+    if (inst->ops && inst->ops->log_statistics) inst->ops->log_statistics(inst, inst->model);
+    inst->state = STATE_TERMINATED;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (bad_state(inst, "fmi2Reset", ALL_STATES)) return fmi2Error;
+    free_model(inst);
+    set_start_values(inst);
+    inst->start_time = 0;
+    inst->time = 0;
+    inst->inputs_changed = 0;
+    inst->energy_valid = 0;
+    inst->state = STATE_INSTANTIATED;
+    return fmi2OK;
+}
+
+/* ---- get / set ---------------------------------------------------------------------- */
+
+static const VariableInfo *lookup(Instance *inst, const char *fn, fmi2ValueReference vr, VariableType t1,
+                                  VariableType t2)
+{
+    int i = variable_index(vr);
+    if (i < 0) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: unknown value reference %u", fn, vr);
+        return NULL;
+    }
+    if (VARIABLES[i].type != t1 && VARIABLES[i].type != t2) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s (value reference %u) has another type", fn,
+                     VARIABLES[i].name, vr);
+        return NULL;
+    }
+    return &VARIABLES[i];
+}
+
+/* During initialization mode an importer may read calculated parameters and
+ * initial outputs: build the model on demand from the parameters set so far. */
+static int ensure_outputs(Instance *inst, const char *fn, int need_energy)
+{
+    if (inst->state == STATE_INITIALIZATION && (!inst->model || inst->inputs_changed)) {
+        if (build_model(inst, fn)) {
+            inst->state = STATE_ERROR;
+            return 1;
+        }
+    }
+    if (need_energy && !inst->energy_valid && inst->model && inst->ops->stored_energy) {
+        V(inst, string_energy) = inst->ops->stored_energy(inst, inst->model);
+        inst->energy_valid = 1;
+    }
+    return 0;
+}
+
+static fmi2Status get_values(Instance *inst, const char *fn, const fmi2ValueReference vr[], size_t n, VariableType t1,
+                             VariableType t2, double *out)
+{
+    size_t k;
+    if (bad_state(inst, fn, MASK_GET)) return fmi2Error;
+    if (n > 0 && (!vr || !out)) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: NULL array argument", fn);
+        return fmi2Error;
+    }
+    for (k = 0; k < n; k++)
+        if (!lookup(inst, fn, vr[k], t1, t2)) return fmi2Error;
+    for (k = 0; k < n; k++) {
+        Causality causality = VARIABLES[variable_index(vr[k])].causality;
+        if ((causality == CAUSALITY_OUTPUT || causality == CAUSALITY_CALCULATEDPARAMETER) &&
+            ensure_outputs(inst, fn, vr[k] == VR_string_energy))
+            return fmi2Error;
+    }
+    for (k = 0; k < n; k++) out[k] = inst->values[vr[k]];
+    return fmi2OK;
+}
+
+static int settable(Instance *inst, const char *fn, const VariableInfo *v)
+{
+    int ok;
+    if (inst->state == STATE_STEP_COMPLETE)
+        ok = v->causality == CAUSALITY_INPUT ||
+             (v->causality == CAUSALITY_PARAMETER && v->variability == VARIABILITY_TUNABLE);
+    else
+        ok = v->causality == CAUSALITY_INPUT || v->causality == CAUSALITY_PARAMETER;
+    if (!ok)
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s (%s, %s) cannot be set in state %s", fn, v->name,
+                     v->causality == CAUSALITY_PARAMETER ? "parameter" :
+                     v->causality == CAUSALITY_INPUT ? "input" :
+                     v->causality == CAUSALITY_OUTPUT ? "output" : "calculated parameter",
+                     v->variability == VARIABILITY_FIXED ? "fixed" :
+                     v->variability == VARIABILITY_TUNABLE ? "tunable" : "continuous",
+                     state_name(inst->state));
+    return ok;
+}
+
+static fmi2Status set_values(Instance *inst, const char *fn, const fmi2ValueReference vr[], size_t n, VariableType t1,
+                             VariableType t2, const double *in)
+{
+    size_t k;
+    if (bad_state(inst, fn, MASK_SET)) return fmi2Error;
+    if (n > 0 && (!vr || !in)) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: NULL array argument", fn);
+        return fmi2Error;
+    }
+    /* check everything first, so a rejected call changes nothing */
+    for (k = 0; k < n; k++) {
+        const VariableInfo *v = lookup(inst, fn, vr[k], t1, t2);
+        if (!v || !settable(inst, fn, v)) return fmi2Error;
+        if (!isfinite(in[k])) {
+            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s = %g is not a finite number", fn, v->name, in[k]);
+            return fmi2Error;
+        }
+        /* inputs are checked at once, parameters again at initialization */
+        if ((v->causality == CAUSALITY_INPUT || inst->state == STATE_STEP_COMPLETE) && check_range(inst, v, in[k], fn))
+            return fmi2Error;
+    }
+    for (k = 0; k < n; k++) {
+        if (inst->values[vr[k]] != in[k]) inst->inputs_changed = 1;
+        inst->values[vr[k]] = in[k];
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{
+    return get_values((Instance *)c, "fmi2GetReal", vr, nvr, TYPE_REAL, TYPE_REAL, value);
+}
+
+#define GET_CONVERTED(fn, ctype, t1, t2, conv)                                              \
+    Instance *inst = (Instance *)c;                                                         \
+    size_t k;                                                                               \
+    fmi2Status s;                                                                           \
+    double buf[64] = {0};                                                                   \
+    for (k = 0; k < nvr; k += 64) {                                                         \
+        size_t m = nvr - k < 64 ? nvr - k : 64, j;                                          \
+        s = get_values(inst, fn, vr + k, m, t1, t2, buf);                                   \
+        if (s != fmi2OK) return s;                                                          \
+        for (j = 0; j < m; j++) value[k + j] = (ctype)conv(buf[j]);                         \
+    }                                                                                       \
+    if (nvr == 0) return get_values(inst, fn, vr, 0, t1, t2, buf);                          \
+    return fmi2OK;
+
+#define AS_INT(x) ((int)(x))
+#define AS_BOOL(x) ((x) != 0 ? fmi2True : fmi2False)
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
+{
+    GET_CONVERTED("fmi2GetInteger", fmi2Integer, TYPE_INTEGER, TYPE_ENUMERATION, AS_INT)
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
+{
+    GET_CONVERTED("fmi2GetBoolean", fmi2Boolean, TYPE_BOOLEAN, TYPE_BOOLEAN, AS_BOOL)
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
+{
+    Instance *inst = (Instance *)c;
+    (void)value;
+    if (bad_state(inst, "fmi2GetString", MASK_GET)) return fmi2Error;
+    if (nvr == 0) return fmi2OK;
+    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2GetString: unknown value reference %u (no String variables)",
+                 vr ? vr[0] : 0u);
+    return fmi2Error;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
+{
+    return set_values((Instance *)c, "fmi2SetReal", vr, nvr, TYPE_REAL, TYPE_REAL, value);
+}
+
+#define SET_CONVERTED(fn, t1, t2)                                                           \
+    Instance *inst = (Instance *)c;                                                         \
+    size_t k;                                                                               \
+    fmi2Status s;                                                                           \
+    double buf[64] = {0};                                                                   \
+    for (k = 0; k < nvr; k += 64) {                                                         \
+        size_t m = nvr - k < 64 ? nvr - k : 64, j;                                          \
+        for (j = 0; j < m; j++) buf[j] = (double)value[k + j];                              \
+        s = set_values(inst, fn, vr + k, m, t1, t2, buf);                                   \
+        if (s != fmi2OK) return s;                                                          \
+    }                                                                                       \
+    if (nvr == 0) return set_values(inst, fn, vr, 0, t1, t2, buf);                          \
+    return fmi2OK;
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
+{
+    SET_CONVERTED("fmi2SetInteger", TYPE_INTEGER, TYPE_ENUMERATION)
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
+{
+    SET_CONVERTED("fmi2SetBoolean", TYPE_BOOLEAN, TYPE_BOOLEAN)
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
+{
+    Instance *inst = (Instance *)c;
+    (void)value;
+    if (bad_state(inst, "fmi2SetString", MASK_SET)) return fmi2Error;
+    if (nvr == 0) return fmi2OK;
+    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetString: unknown value reference %u (no String variables)",
+                 vr ? vr[0] : 0u);
+    return fmi2Error;
+}
+
+/* ---- FMU state: not offered yet (canGetAndSetFMUstate = false) ------------------------ */
+
+static fmi2Status unsupported(fmi2Component c, const char *fn)
+{
+    Instance *inst = (Instance *)c;
+    if (bad_state(inst, fn, ALL_STATES)) return fmi2Error;
+    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: not supported by this FMU (see its capability flags)", fn);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s)
+{
+    (void)s;
+    return unsupported(c, "fmi2GetFMUstate");
+}
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s)
+{
+    (void)s;
+    return unsupported(c, "fmi2SetFMUstate");
+}
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s)
+{
+    (void)s;
+    return unsupported(c, "fmi2FreeFMUstate");
+}
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *size)
+{
+    (void)s;
+    (void)size;
+    return unsupported(c, "fmi2SerializedFMUstateSize");
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t size)
+{
+    (void)s;
+    (void)b;
+    (void)size;
+    return unsupported(c, "fmi2SerializeFMUstate");
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t size, fmi2FMUstate *s)
+{
+    (void)s;
+    (void)b;
+    (void)size;
+    return unsupported(c, "fmi2DeSerializeFMUstate");
+}
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
+                                        const fmi2ValueReference z[], size_t nz, const fmi2Real dv[], fmi2Real dz[])
+{
+    (void)u, (void)nu, (void)z, (void)nz, (void)dv, (void)dz;
+    return unsupported(c, "fmi2GetDirectionalDerivative");
+}
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[])
+{
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return unsupported(c, "fmi2SetRealInputDerivatives");
+}
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[])
+{
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return unsupported(c, "fmi2GetRealOutputDerivatives");
+}
+
+/* ---- stepping ----------------------------------------------------------------------- */
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint)
+{
+    Instance *inst = (Instance *)c;
+    double t_end;
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (bad_state(inst, "fmi2DoStep", STATE_STEP_COMPLETE)) return fmi2Error;
+    if (!(communicationStepSize > 0) || !isfinite(communicationStepSize)) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2DoStep: communicationStepSize = %.17g must be > 0",
+                     communicationStepSize);
+        return fmi2Error;
+    }
+    if (!isfinite(currentCommunicationPoint) ||
+        fabs(currentCommunicationPoint - inst->time) > TIME_TOLERANCE * fmax(1.0, fabs(inst->time))) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "fmi2DoStep: expected currentCommunicationPoint = %.17g but was %.17g", inst->time,
+                     currentCommunicationPoint);
+        return fmi2Error;
+    }
+    t_end = currentCommunicationPoint + communicationStepSize;
+    if (!(t_end > inst->time)) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "fmi2DoStep: communicationStepSize = %.17g is too small to advance from t = %.17g",
+                     communicationStepSize, inst->time);
+        return fmi2Error;
+    }
+    if (inst->ops->step(inst, inst->model, t_end)) return fail(inst, STATE_ERROR);
+    inst->time = t_end;
+    inst->inputs_changed = 0;
+    inst->energy_valid = 0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (bad_state(inst, "fmi2CancelStep", 0)) return fmi2Error; /* steps never run asynchronously */
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
+{
+    (void)s, (void)value;
+    return unsupported(c, "fmi2GetStatus");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+{
+    Instance *inst = (Instance *)c;
+    if (bad_state(inst, "fmi2GetRealStatus", MASK_GET)) return fmi2Error;
+    if (s != fmi2LastSuccessfulTime || !value) return unsupported(c, "fmi2GetRealStatus");
+    *value = inst->time;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
+{
+    (void)s, (void)value;
+    return unsupported(c, "fmi2GetIntegerStatus");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
+{
+    Instance *inst = (Instance *)c;
+    if (bad_state(inst, "fmi2GetBooleanStatus", MASK_GET)) return fmi2Error;
+    if (s != fmi2Terminated || !value) return unsupported(c, "fmi2GetBooleanStatus");
+    *value = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
+{
+    (void)s, (void)value;
+    return unsupported(c, "fmi2GetStringStatus");
+}

@@ -1,0 +1,81 @@
+/* The one struct that owns an FMU instance, and the interface every model implements.
+ *
+ * The FMI layer (fmi2_layer.c) knows nothing about drillstrings: it stores variable
+ * values in Instance.values (indexed by value reference), enforces the call sequence
+ * and hands the physics to the ModelOps of the selected model. */
+#ifndef INSTANCE_H
+#define INSTANCE_H
+
+#include <stdarg.h>
+#include "fmi2Functions.h"
+#include "variables.h"
+
+typedef enum {
+    STATE_INSTANTIATED = 1 << 0,
+    STATE_INITIALIZATION = 1 << 1,
+    STATE_STEP_COMPLETE = 1 << 2,
+    STATE_STEP_FAILED = 1 << 3,
+    STATE_TERMINATED = 1 << 4,
+    STATE_ERROR = 1 << 5,
+    STATE_FATAL = 1 << 6
+} FmiState;
+
+typedef enum {
+    LOG_STATUS_ERROR = 1 << 0,
+    LOG_STATUS_WARNING = 1 << 1,
+    LOG_EVENTS = 1 << 2,
+    LOG_SOLVER = 1 << 3,
+    LOG_CALLS = 1 << 4
+} LogCategory;
+
+typedef struct Instance Instance;
+
+/* A model is a table of these functions; each returns 0 on success and logs its own
+ * errors (naming the variable and value) before returning non-zero. */
+typedef struct {
+    const char *name;
+    /* physical checks of the parameters beyond the table's min/max */
+    int (*validate)(Instance *inst);
+    /* allocate the model, set the initial state at inst->time, fill outputs and
+     * calculated parameters */
+    int (*create)(Instance *inst, void **model);
+    /* advance from inst->time to t_end (> inst->time) and fill the outputs */
+    int (*step)(Instance *inst, void *model, double t_end);
+    /* energy stored in the string at inst->time [J] (costly: computed on request) */
+    double (*stored_energy)(Instance *inst, void *model);
+    /* CVODE statistics and the like, logged at terminate */
+    void (*log_statistics)(Instance *inst, void *model);
+    void (*free)(void *model);
+} ModelOps;
+
+struct Instance {
+    char *name;
+    fmi2CallbackLogger logger;
+    fmi2ComponentEnvironment environment;
+    int logging_on;
+    unsigned int log_categories;
+
+    FmiState state;
+    double time;            /* the FMU's clock: the last communication point */
+    double start_time;
+    double values[VR_MAX];  /* every variable, indexed by value reference */
+    int inputs_changed;     /* an input or tunable parameter changed since the last step */
+    int energy_valid;       /* values[VR_string_energy] is up to date */
+
+    const ModelOps *ops;
+    void *model;
+};
+
+/* values[] accessor by variable name: V(inst, pipe_length) */
+#define V(inst, name) ((inst)->values[VR_##name])
+
+void instance_log(Instance *inst, fmi2Status status, LogCategory category, const char *fmt, ...)
+#ifdef __GNUC__
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+/* the models compiled into this FMU (models.c) */
+const ModelOps *model_ops(int model_kind);
+
+#endif

@@ -1,0 +1,46 @@
+/* A thin wrapper over CVODE: one SUNContext per solver, so instances share nothing. */
+#ifndef SOLVER_H
+#define SOLVER_H
+
+#include "instance.h"
+
+typedef int (*SolverRhs)(double t, const double *y, double *ydot, void *user);
+typedef int (*SolverRoots)(double t, const double *y, double *g, void *user);
+
+typedef enum { SOLVER_ADAMS, SOLVER_BDF_DENSE, SOLVER_BDF_BAND } SolverMethod;
+
+typedef struct {
+    int n;                 /* number of states */
+    int nroots;            /* number of root functions (0 = none) */
+    SolverMethod method;
+    int upper_bandwidth, lower_bandwidth; /* SOLVER_BDF_BAND */
+    double rtol;
+    const double *atol;    /* n absolute tolerances */
+    double max_step;       /* 0 = unlimited */
+    SolverRhs rhs;
+    SolverRoots roots;
+    void *user;
+} SolverConfig;
+
+typedef struct Solver Solver;
+
+Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, const double *y0);
+void solver_free(Solver *s);
+
+/* Restart from (t0, y0): after anything that changes the state or the right-hand
+ * side discontinuously. */
+int solver_reinit(Solver *s, double t0, const double *y0);
+int solver_set_root_directions(Solver *s, int *directions);
+int solver_set_stop_time(Solver *s, double tstop);
+
+/* One internal step (CV_ONE_STEP). Returns 0 ok (*root = 1 if it stopped at a root,
+ * with y at *t_reached), non-zero on failure (logged with CVODE's flag name). */
+int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *root);
+/* Roots found at the last root return: info[i] = +1/-1 for a crossing, else 0 */
+int solver_root_info(Solver *s, int *info);
+/* The solution at t within the last step (dense output). */
+int solver_state_at(Solver *s, double t, double *y);
+double solver_time(const Solver *s);
+void solver_log_statistics(Solver *s, const char *model);
+
+#endif

@@ -1,0 +1,199 @@
+/* CVODE behind solver.h.  Creation order: context, vectors, integrator, linear
+ * solver; freeing goes the other way (solver before the vectors it wraps). */
+#include <stdlib.h>
+#include <string.h>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_band.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include "solver.h"
+
+struct Solver {
+    Instance *inst;
+    SolverConfig config;
+    SUNContext context;
+    N_Vector y, atol, dky;
+    void *cvode;
+    SUNMatrix matrix;
+    SUNLinearSolver linear;
+    SUNNonlinearSolver nonlinear;
+    long restarts;
+    long totals[5]; /* statistics before the last CVodeReInit, which zeroes CVODE's own */
+};
+
+static void read_counters(Solver *s, long c[5])
+{
+    CVodeGetNumSteps(s->cvode, &c[0]);
+    CVodeGetNumRhsEvals(s->cvode, &c[1]);
+    CVodeGetNumErrTestFails(s->cvode, &c[2]);
+    CVodeGetNumNonlinSolvIters(s->cvode, &c[3]);
+    CVodeGetNumGEvals(s->cvode, &c[4]);
+}
+
+static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *data)
+{
+    Solver *s = (Solver *)data;
+    return s->config.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), s->config.user);
+}
+
+static int roots_adapter(realtype t, N_Vector y, realtype *g, void *data)
+{
+    Solver *s = (Solver *)data;
+    return s->config.roots(t, N_VGetArrayPointer(y), g, s->config.user);
+}
+
+static void error_handler(int code, const char *module, const char *function, char *msg, void *data)
+{
+    Solver *s = (Solver *)data;
+    char *name = CVodeGetReturnFlagName(code);
+    instance_log(s->inst, code < 0 ? fmi2Error : fmi2Warning, code < 0 ? LOG_STATUS_ERROR : LOG_STATUS_WARNING,
+                 "%s %s (%s): %s", module, function, name ? name : "?", msg);
+    free(name);
+}
+
+/* Report a failed CVODE call by its flag name. */
+static int check(Solver *s, int flag, const char *call)
+{
+    char *name;
+    if (flag >= 0) return 0;
+    name = CVodeGetReturnFlagName(flag);
+    instance_log(s->inst, fmi2Error, LOG_STATUS_ERROR, "CVODE: %s failed with %s", call, name ? name : "?");
+    free(name);
+    return 1;
+}
+
+Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, const double *y0)
+{
+    Solver *s = (Solver *)calloc(1, sizeof *s);
+    int lmm = config->method == SOLVER_ADAMS ? CV_ADAMS : CV_BDF;
+    if (!s) return NULL;
+    s->inst = inst;
+    s->config = *config;
+    if (SUNContext_Create(NULL, &s->context)) goto failed;
+    s->y = N_VNew_Serial(config->n, s->context);
+    s->atol = N_VNew_Serial(config->n, s->context);
+    s->dky = N_VNew_Serial(config->n, s->context);
+    if (!s->y || !s->atol || !s->dky) goto failed;
+    memcpy(N_VGetArrayPointer(s->y), y0, (size_t)config->n * sizeof(double));
+    memcpy(N_VGetArrayPointer(s->atol), config->atol, (size_t)config->n * sizeof(double));
+    s->cvode = CVodeCreate(lmm, s->context);
+    if (!s->cvode) goto failed;
+    if (check(s, CVodeSetErrHandlerFn(s->cvode, error_handler, s), "CVodeSetErrHandlerFn")) goto failed;
+    if (check(s, CVodeInit(s->cvode, rhs_adapter, t0, s->y), "CVodeInit")) goto failed;
+    if (check(s, CVodeSetUserData(s->cvode, s), "CVodeSetUserData")) goto failed;
+    if (check(s, CVodeSVtolerances(s->cvode, config->rtol, s->atol), "CVodeSVtolerances")) goto failed;
+    if (check(s, CVodeSetMaxNumSteps(s->cvode, 100000), "CVodeSetMaxNumSteps")) goto failed;
+    if (config->max_step > 0 && check(s, CVodeSetMaxStep(s->cvode, config->max_step), "CVodeSetMaxStep"))
+        goto failed;
+    switch (config->method) {
+    case SOLVER_ADAMS:
+        s->nonlinear = SUNNonlinSol_FixedPoint(s->y, 0, s->context);
+        if (!s->nonlinear || check(s, CVodeSetNonlinearSolver(s->cvode, s->nonlinear), "CVodeSetNonlinearSolver"))
+            goto failed;
+        break;
+    case SOLVER_BDF_DENSE:
+        s->matrix = SUNDenseMatrix(config->n, config->n, s->context);
+        if (!s->matrix) goto failed;
+        s->linear = SUNLinSol_Dense(s->y, s->matrix, s->context);
+        break;
+    case SOLVER_BDF_BAND:
+        s->matrix = SUNBandMatrix(config->n, config->upper_bandwidth, config->lower_bandwidth, s->context);
+        if (!s->matrix) goto failed;
+        s->linear = SUNLinSol_Band(s->y, s->matrix, s->context);
+        break;
+    }
+    if (s->matrix && (!s->linear || check(s, CVodeSetLinearSolver(s->cvode, s->linear, s->matrix),
+                                          "CVodeSetLinearSolver")))
+        goto failed;
+    if (config->nroots > 0) {
+        if (check(s, CVodeRootInit(s->cvode, config->nroots, roots_adapter), "CVodeRootInit")) goto failed;
+        if (check(s, CVodeSetNoInactiveRootWarn(s->cvode), "CVodeSetNoInactiveRootWarn")) goto failed;
+    }
+    return s;
+failed:
+    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "CVODE: could not create the solver for %d states", config->n);
+    solver_free(s);
+    return NULL;
+}
+
+void solver_free(Solver *s)
+{
+    if (!s) return;
+    if (s->cvode) CVodeFree(&s->cvode);
+    if (s->linear) SUNLinSolFree(s->linear);
+    if (s->nonlinear) SUNNonlinSolFree(s->nonlinear);
+    if (s->matrix) SUNMatDestroy(s->matrix);
+    if (s->y) N_VDestroy(s->y);
+    if (s->atol) N_VDestroy(s->atol);
+    if (s->dky) N_VDestroy(s->dky);
+    if (s->context) SUNContext_Free(&s->context);
+    free(s);
+}
+
+int solver_reinit(Solver *s, double t0, const double *y0)
+{
+    long c[5] = {0, 0, 0, 0, 0};
+    int i;
+    read_counters(s, c);
+    for (i = 0; i < 5; i++) s->totals[i] += c[i];
+    s->restarts++;
+    memcpy(N_VGetArrayPointer(s->y), y0, (size_t)s->config.n * sizeof(double));
+    return check(s, CVodeReInit(s->cvode, t0, s->y), "CVodeReInit");
+}
+
+int solver_set_root_directions(Solver *s, int *directions)
+{
+    return check(s, CVodeSetRootDirection(s->cvode, directions), "CVodeSetRootDirection");
+}
+
+int solver_set_stop_time(Solver *s, double tstop)
+{
+    return check(s, CVodeSetStopTime(s->cvode, tstop), "CVodeSetStopTime");
+}
+
+int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *root)
+{
+    realtype t = 0;
+    int flag = CVode(s->cvode, t_toward, s->y, &t, CV_ONE_STEP);
+    if (check(s, flag, "CVode")) return 1;
+    *t_reached = t;
+    *root = flag == CV_ROOT_RETURN;
+    memcpy(y, N_VGetArrayPointer(s->y), (size_t)s->config.n * sizeof(double));
+    return 0;
+}
+
+int solver_root_info(Solver *s, int *info)
+{
+    return check(s, CVodeGetRootInfo(s->cvode, info), "CVodeGetRootInfo");
+}
+
+int solver_state_at(Solver *s, double t, double *y)
+{
+    if (check(s, CVodeGetDky(s->cvode, t, 0, s->dky), "CVodeGetDky")) return 1;
+    memcpy(y, N_VGetArrayPointer(s->dky), (size_t)s->config.n * sizeof(double));
+    return 0;
+}
+
+double solver_time(const Solver *s)
+{
+    realtype t = 0;
+    CVodeGetCurrentTime(s->cvode, &t);
+    return t;
+}
+
+void solver_log_statistics(Solver *s, const char *model)
+{
+    long c[5] = {0, 0, 0, 0, 0};
+    int i;
+    read_counters(s, c);
+    for (i = 0; i < 5; i++) c[i] += s->totals[i];
+    instance_log(s->inst, fmi2OK, LOG_SOLVER,
+                 "CVODE statistics (%s, %d states): %ld steps, %ld right-hand-side evaluations, %ld error test "
+                 "failures, %ld nonlinear iterations, %ld root-function evaluations, %ld restarts",
+                 model, s->config.n, c[0], c[1], c[2], c[3], c[4], s->restarts);
+}
