@@ -1,0 +1,154 @@
+"""Drive the Drillstring FMU through fmpy's FMI 2.0 wrapper, call by call.
+
+Tests use this instead of ``fmpy.simulate_fmu`` when they need the log messages,
+the status of single calls, or inputs that change between steps.
+"""
+
+import ctypes
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU_PATH = ROOT / "dist" / "Drillstring.fmu"
+
+_libc = ctypes.CDLL(None)
+_libc.calloc.restype = ctypes.c_void_p
+_libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+_libc.free.argtypes = [ctypes.c_void_p]
+
+_unzipped = {}
+
+
+def unzipped_fmu(path=FMU_PATH):
+    """Extract the FMU once per test session."""
+    key = str(path)
+    if key not in _unzipped:
+        _unzipped[key] = (read_model_description(key), extract(key))
+    return _unzipped[key]
+
+
+OUTPUTS = ["bit_speed", "surface_speed", "surface_torque", "tob", "wob", "bit_angle", "twist", "stuck"]
+
+
+class Drillstring:
+    """One FMU instance.  ``start`` values by variable name; enumerations by item name or value."""
+
+    def __init__(self, path=FMU_PATH, name="drillstring", initialize=True, logging=True, **start):
+        self.md, self.dir = unzipped_fmu(path)
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.enums = {t.name: {i.name: int(i.value) for i in t.items} for t in self.md.typeDefinitions}
+        self.messages = []
+
+        def logger(env, instance, status, category, message):
+            self.messages.append((status, category.decode(), message.decode()))
+
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_libc.free)
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir, modelIdentifier="Drillstring",
+                             instanceName=name)
+        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=logging)
+        self.time = 0.0
+        self.freed = False
+        self.fmu.setupExperiment(startTime=0.0)
+        self.set(**start)
+        if initialize:
+            self.initialize()
+
+    def initialize(self):
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def _value(self, name, value):
+        v = self.vars[name]
+        if v.type == "Enumeration" and isinstance(value, str):
+            return self.enums[v.declaredType.name][value]
+        return value
+
+    def set(self, **values):
+        for name, value in values.items():
+            v = self.vars[name]
+            value = self._value(name, value)
+            if v.type == "Real":
+                self.fmu.setReal([v.valueReference], [float(value)])
+            elif v.type == "Boolean":
+                self.fmu.setBoolean([v.valueReference], [bool(value)])
+            else:
+                self.fmu.setInteger([v.valueReference], [int(value)])
+
+    def get(self, *names):
+        out = []
+        for name in names:
+            v = self.vars[name]
+            if v.type == "Real":
+                out.append(self.fmu.getReal([v.valueReference])[0])
+            elif v.type == "Boolean":
+                out.append(float(self.fmu.getBoolean([v.valueReference])[0]))
+            else:
+                out.append(self.fmu.getInteger([v.valueReference])[0])
+        return out[0] if len(out) == 1 else out
+
+    def step(self, h):
+        self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=h)
+        self.time += h
+
+    def run(self, stop_time, h=1e-3, outputs=OUTPUTS, inputs=None):
+        """Step to stop_time; record outputs at t0 and after every step.
+
+        ``inputs`` is a function t -> dict of input values, applied before each step.
+        """
+        reals = [self.vars[n].valueReference for n in outputs if self.vars[n].type == "Real"]
+        bools = [self.vars[n].valueReference for n in outputs if self.vars[n].type == "Boolean"]
+        real_names = [n for n in outputs if self.vars[n].type == "Real"]
+        bool_names = [n for n in outputs if self.vars[n].type == "Boolean"]
+        n = int(round((stop_time - self.time) / h))
+        rows_r = np.empty((n + 1, len(reals)))
+        rows_b = np.empty((n + 1, len(bools)))
+        times = np.empty(n + 1)
+        t0 = self.time
+        for k in range(n + 1):
+            if k > 0:
+                if inputs is not None:
+                    self.set(**inputs(self.time))
+                self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=h)
+                self.time = t0 + k * h
+            times[k] = self.time
+            if reals:
+                rows_r[k] = self.fmu.getReal(reals)
+            if bools:
+                rows_b[k] = self.fmu.getBoolean(bools)
+        result = {"time": times}
+        for i, name in enumerate(real_names):
+            result[name] = rows_r[:, i]
+        for i, name in enumerate(bool_names):
+            result[name] = rows_b[:, i].astype(bool)
+        return result
+
+    def errors(self):
+        return [m for s, c, m in self.messages if c == "logStatusError"]
+
+    def free(self):
+        if not self.freed:
+            self.fmu.freeInstance()
+            self.freed = True
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.free()
+
+
+def expect_error(call, *args, **kwargs):
+    """Run an FMI call that must return fmi2Error; return True if it did."""
+    try:
+        call(*args, **kwargs)
+    except FMICallException as e:
+        return e.status == 3
+    return False
