@@ -8,6 +8,7 @@
 
 #include <stdarg.h>
 #include "fmi2Functions.h"
+#include "serialize.h"
 #include "variables.h"
 
 typedef enum {
@@ -41,8 +42,16 @@ typedef struct {
     int (*create)(Instance *inst, void **model);
     /* advance from inst->time to t_end (> inst->time) and fill the outputs */
     int (*step)(Instance *inst, void *model, double t_end);
-    /* energy stored in the string at inst->time [J] (costly: computed on request) */
-    double (*stored_energy)(Instance *inst, void *model);
+    /* Outputs too costly for every step (string_energy), computed when asked for:
+     * return 1 and set *value if vr is one of them. May be NULL. */
+    int (*lazy_output)(Instance *inst, void *model, unsigned int vr, double *value);
+    /* Write the complete state at the last communication point (no pointers).
+     * Afterwards the model continues exactly as one restored from these bytes
+     * would, e.g. it restarts its solver there, so a replay from a saved state
+     * repeats the original run bit for bit. */
+    int (*save)(Instance *inst, void *model, Writer *w);
+    /* Read what save wrote into a model just created from the same parameters. */
+    int (*restore)(Instance *inst, void *model, Reader *r);
     /* CVODE statistics and the like, logged at terminate */
     void (*log_statistics)(Instance *inst, void *model);
     void (*free)(void *model);
@@ -60,7 +69,7 @@ struct Instance {
     double start_time;
     double values[VR_MAX];  /* every variable, indexed by value reference */
     int inputs_changed;     /* an input or tunable parameter changed since the last step */
-    int energy_valid;       /* values[VR_string_energy] is up to date */
+    double tolerance;       /* the importer's relative tolerance (fmi2SetupExperiment), 0 = none */
 
     const ModelOps *ops;
     void *model;
@@ -75,7 +84,9 @@ void instance_log(Instance *inst, fmi2Status status, LogCategory category, const
 #endif
     ;
 
-/* the models compiled into this FMU (models.c) */
-const ModelOps *model_ops(int model_kind);
+/* The model this instance's parameters select, or NULL (models.c: one registry per FMU) */
+const ModelOps *model_ops(const Instance *inst);
+/* "what the registry offers", for the message when model_ops returns NULL */
+const char *model_selection(const Instance *inst, char *buffer, size_t size);
 
 #endif

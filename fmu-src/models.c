@@ -1,14 +1,21 @@
-/* The models compiled into this FMU, by the value of the `model` parameter. */
-#include <stddef.h>
+/* The models compiled into the Drillstring FMU, selected by the `model` parameter. */
+#include <stdio.h>
 
 #include "instance.h"
 
 extern const ModelOps DLPM_MODEL;
 
-const ModelOps *model_ops(int model_kind)
+const ModelOps *model_ops(const Instance *inst)
 {
-    switch (model_kind) {
+    switch ((int)V(inst, model)) {
     case ModelKind_dlpm: return &DLPM_MODEL;
     default: return NULL;
     }
+}
+
+const char *model_selection(const Instance *inst, char *buffer, size_t size)
+{
+    const char *item = enumeration_item("ModelKind", (int)V(inst, model));
+    snprintf(buffer, size, "model = %d (%s)", (int)V(inst, model), item ? item : "not an item of ModelKind");
+    return buffer;
 }

@@ -133,3 +133,37 @@ double wave_at(WaveHistory *w, double s)
     x1 = t[i], x2 = t[i + 1];
     return v[i] + (v[i + 1] - v[i]) * (s - x1) / (x2 - x1);
 }
+
+void wave_save(const WaveHistory *w, Writer *out)
+{
+    size_t n = w->end - w->begin;
+    put_double(out, w->t0);
+    put_double(out, w->dt);
+    put_double(out, w->keep);
+    put_int(out, w->next_k);
+    put_int(out, (long)n);
+    put_bytes(out, w->t + w->begin, n * sizeof(double));
+    put_bytes(out, w->v + w->begin, n * sizeof(double));
+}
+
+int wave_restore(WaveHistory *w, Reader *in)
+{
+    long n;
+    wave_free(w);
+    w->t0 = get_double(in);
+    w->dt = get_double(in);
+    w->keep = get_double(in);
+    w->next_k = get_int(in);
+    n = get_int(in);
+    if (in->failed || n < 1 || (size_t)n > (in->size - in->pos) / (2 * sizeof(double))) {
+        in->failed = 1;
+        return 1;
+    }
+    if (reserve(w, (size_t)n)) return 1;
+    get_bytes(in, w->t, (size_t)n * sizeof(double));
+    get_bytes(in, w->v, (size_t)n * sizeof(double));
+    w->begin = 0;
+    w->end = (size_t)n;
+    w->cursor = 0;
+    return in->failed;
+}

@@ -7,6 +7,8 @@
 
 #include <stddef.h>
 
+#include "serialize.h"
+
 typedef struct {
     double *t, *v;     /* sample times (non-decreasing) and values */
     size_t begin, end; /* live samples are [begin, end) */
@@ -31,6 +33,9 @@ int wave_push_jump(WaveHistory *w, double t, double left, double right);
 void wave_truncate_after(WaveHistory *w, double t);
 /* last recorded time */
 double wave_last_time(const WaveHistory *w);
+/* pointer-free copy of the whole history */
+void wave_save(const WaveHistory *w, Writer *out);
+int wave_restore(WaveHistory *w, Reader *in);
 /* the wave at time s (cubic between smooth samples, linear next to jumps) */
 double wave_at(WaveHistory *w, double s);
 

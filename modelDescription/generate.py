@@ -114,7 +114,7 @@ def xml(rows, types, guid):
         f'  <CoSimulation modelIdentifier="{MODEL_NAME}" canHandleVariableCommunicationStepSize="true"\n'
         '    canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"\n'
         '    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"\n'
-        '    needsExecutionTool="false" canGetAndSetFMUstate="false" canSerializeFMUstate="false"/>'
+        '    needsExecutionTool="false" canGetAndSetFMUstate="true" canSerializeFMUstate="true"/>'
     )
     used_units = sorted({r["unit"] for r in rows if r["unit"]})
     out.append("  <UnitDefinitions>")

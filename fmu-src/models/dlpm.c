@@ -24,6 +24,7 @@
 #include "../bitlaws/friction.h"
 #include "../instance.h"
 #include "../line_modes.h"
+#include "../serialize.h"
 #include "../solver.h"
 #include "../wave_history.h"
 
@@ -356,11 +357,9 @@ static double collar_down(Dlpm *m, double s)
 
 /* A section of impedance Z stores Z * integral(a^2 + b^2) over the waves in flight
  * (rho J (a^2 + b^2) per metre, one metre of line = 1/c seconds of wave). */
-static double dlpm_energy(Instance *inst, void *model)
+static double stored_energy(Dlpm *m)
 {
-    Dlpm *m = (Dlpm *)model;
     double t = m->t_comm, e;
-    (void)inst;
     e = m->Zp * (integral_of_squares(m, t - m->tau_p, t, edge_A) + integral_of_squares(m, t - m->tau_p, t, pipe_up));
     if (m->has_collar)
         e += m->Zc *
@@ -368,6 +367,62 @@ static double dlpm_energy(Instance *inst, void *model)
     e += 0.5 * m->Jb * m->y[W_BIT] * m->y[W_BIT];
     if (m->torque_mode) e += 0.5 * m->Jd * m->y[W_TOP] * m->y[W_TOP];
     return e;
+}
+
+static int dlpm_lazy_output(Instance *inst, void *model, unsigned int vr, double *value)
+{
+    (void)inst;
+    if (vr != VR_string_energy) return 0;
+    *value = stored_energy((Dlpm *)model);
+    return 1;
+}
+
+/* ---- FMU state ---------------------------------------------------------------------- */
+
+#define DLPM_STATE_VERSION 1L
+
+static int dlpm_save(Instance *inst, void *model, Writer *w)
+{
+    Dlpm *m = (Dlpm *)model;
+    (void)inst;
+    /* restart here, as a restored copy will: both then continue identically */
+    if (restart_at_comm_point(m)) return 1;
+    put_int(w, DLPM_STATE_VERSION);
+    put_double(w, m->t_comm);
+    put_doubles(w, m->y, MAX_STATES);
+    put_double(w, m->theta_top);
+    put_int(w, m->mode);
+    put_int(w, m->dir);
+    put_double(w, m->w_drive);
+    put_double(w, m->wob);
+    put_double(w, m->mud);
+    put_double(w, m->drive_torque);
+    put_bytes(w, &m->friction, sizeof m->friction);
+    wave_save(&m->A, w);
+    wave_save(&m->B, w);
+    return w->failed;
+}
+
+static int dlpm_restore(Instance *inst, void *model, Reader *r)
+{
+    Dlpm *m = (Dlpm *)model;
+    (void)inst;
+    if (get_int(r) != DLPM_STATE_VERSION) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "dlpm: the state was saved in another DLPM state version");
+        return 1;
+    }
+    m->t_comm = get_double(r);
+    get_doubles(r, m->y, MAX_STATES);
+    m->theta_top = get_double(r);
+    m->mode = (BitMode)get_int(r);
+    m->dir = (int)get_int(r);
+    m->w_drive = get_double(r);
+    m->wob = get_double(r);
+    m->mud = get_double(r);
+    m->drive_torque = get_double(r);
+    get_bytes(r, &m->friction, sizeof m->friction);
+    if (wave_restore(&m->A, r) || wave_restore(&m->B, r) || r->failed) return 1;
+    return restart_at_comm_point(m);
 }
 
 /* ---- set-up ----------------------------------------------------------------------- */
@@ -526,12 +581,13 @@ static int dlpm_create(Instance *inst, void **model)
     if (wave_init(&m->A, t0, m->dt, keep, a0) || wave_init(&m->B, t0, m->dt, keep, b0)) return 1;
     if (friction_has_stick(&m->friction) && m->mode == MODE_FREE) settle_at_rest(m, t0);
 
-    for (i = 0; i < MAX_STATES; i++) atol[i] = 1e-3 * V(inst, rel_tolerance);
+    /* the importer's tolerance (fmi2SetupExperiment) can tighten ours, never loosen it */
+    config.rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
+    for (i = 0; i < MAX_STATES; i++) atol[i] = 1e-3 * config.rtol;
     config.n = m->n;
     config.nroots = friction_has_stick(&m->friction) ? 2 : 0;
     config.method = SOLVER_ADAMS;
     config.upper_bandwidth = config.lower_bandwidth = 0;
-    config.rtol = V(inst, rel_tolerance);
     config.atol = atol;
     config.max_step = m->delay_min - 4 * m->dt;
     config.rhs = rhs;
@@ -556,5 +612,14 @@ static void dlpm_log_statistics(Instance *inst, void *model)
     solver_log_statistics(((Dlpm *)model)->solver, "dlpm");
 }
 
-const ModelOps DLPM_MODEL = {"dlpm", dlpm_validate, dlpm_create, dlpm_step, dlpm_energy, dlpm_log_statistics,
-                             dlpm_free};
+const ModelOps DLPM_MODEL = {
+    .name = "dlpm",
+    .validate = dlpm_validate,
+    .create = dlpm_create,
+    .step = dlpm_step,
+    .lazy_output = dlpm_lazy_output,
+    .save = dlpm_save,
+    .restore = dlpm_restore,
+    .log_statistics = dlpm_log_statistics,
+    .free = dlpm_free,
+};
