@@ -11,13 +11,6 @@ endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 set(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/..")
-set(GEN "${CMAKE_BINARY_DIR}/generated")
-file(GLOB VARIABLE_TABLES "${ROOT}/modelDescription/variables/*.csv")
-add_custom_command(
-  OUTPUT "${GEN}/modelDescription.xml" "${GEN}/variables.h" "${GEN}/variables.c"
-  COMMAND Python3::Interpreter "${ROOT}/modelDescription/generate.py" "${GEN}"
-  DEPENDS "${ROOT}/modelDescription/generate.py" "${ROOT}/modelDescription/types.csv" ${VARIABLE_TABLES}
-  COMMENT "Generating modelDescription.xml and variables.[ch] from the variable table")
 
 # SUNDIALS from Debian's libsundials-dev: the static (PIC) archives, so the FMU
 # carries its solver and needs nothing beyond the C runtime.
@@ -28,15 +21,35 @@ foreach(lib cvode nvecserial sunlinsoldense sunlinsolband sunmatrixdense sunmatr
 endforeach()
 find_path(SUNDIALS_INCLUDE cvode/cvode.h REQUIRED)
 
-file(GLOB_RECURSE FMU_SOURCES "${ROOT}/fmu-src/*.c")
-add_library(Drillstring SHARED ${FMU_SOURCES} "${GEN}/variables.c")
-target_include_directories(Drillstring PRIVATE "${ROOT}/fmu-src" "${GEN}" "${FMI_HEADERS}" "${SUNDIALS_INCLUDE}")
-target_compile_options(Drillstring PRIVATE -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter
-                       -fvisibility=hidden -O2)
-target_compile_definitions(Drillstring PRIVATE _POSIX_C_SOURCE=200809L)
-target_link_libraries(Drillstring PRIVATE -Wl,--start-group ${SUNDIALS_STATIC} -Wl,--end-group m
-                      -static-libgcc -Wl,--exclude-libs,ALL -Wl,--no-undefined)
-set_target_properties(Drillstring PROPERTIES PREFIX "" OUTPUT_NAME "Drillstring"
-                      LIBRARY_OUTPUT_DIRECTORY "${FMU_DIR}/binaries/linux64")
-add_custom_command(TARGET Drillstring POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy "${GEN}/modelDescription.xml" "${FMU_DIR}/modelDescription.xml")
+# The generic FMI layer and its helpers: every FMU of the project links these.
+file(GLOB FMI_LAYER_SOURCES "${ROOT}/fmu-src/*.c")
+
+# add_fmu(NAME TABLE_DIR SOURCES...): one FMU binary from the generic layer, the
+# tables in TABLE_DIR (variables/*.csv, types.csv) and the model sources.
+function(add_fmu NAME TABLE_DIR)
+  set(GEN "${CMAKE_BINARY_DIR}/generated/${NAME}")
+  set(TREE "${CMAKE_BINARY_DIR}/fmus/${NAME}")
+  if(NAME STREQUAL "Drillstring")
+    set(TREE "${FMU_DIR}")
+  endif()
+  file(GLOB TABLES "${TABLE_DIR}/variables/*.csv" "${TABLE_DIR}/types.csv")
+  add_custom_command(
+    OUTPUT "${GEN}/modelDescription.xml" "${GEN}/variables.h" "${GEN}/variables.c"
+    COMMAND Python3::Interpreter "${ROOT}/modelDescription/generate.py" --fmu ${NAME} "${GEN}"
+    DEPENDS "${ROOT}/modelDescription/generate.py" ${TABLES}
+    COMMENT "Generating modelDescription.xml and variables.[ch] of ${NAME} from its variable table")
+  add_library(${NAME} SHARED ${FMI_LAYER_SOURCES} ${ARGN} "${GEN}/variables.c")
+  target_include_directories(${NAME} PRIVATE "${ROOT}/fmu-src" "${GEN}" "${FMI_HEADERS}" "${SUNDIALS_INCLUDE}")
+  target_compile_options(${NAME} PRIVATE -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter
+                         -fvisibility=hidden -O2)
+  target_compile_definitions(${NAME} PRIVATE _POSIX_C_SOURCE=200809L)
+  target_link_libraries(${NAME} PRIVATE -Wl,--start-group ${SUNDIALS_STATIC} -Wl,--end-group m
+                        -static-libgcc -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+  set_target_properties(${NAME} PROPERTIES PREFIX "" OUTPUT_NAME "${NAME}"
+                        LIBRARY_OUTPUT_DIRECTORY "${TREE}/binaries/linux64")
+  add_custom_command(TARGET ${NAME} POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy "${GEN}/modelDescription.xml" "${TREE}/modelDescription.xml")
+endfunction()
+
+file(GLOB_RECURSE DRILLSTRING_SOURCES "${ROOT}/fmu-src/models/*.c" "${ROOT}/fmu-src/bitlaws/*.c")
+add_fmu(Drillstring "${ROOT}/modelDescription" ${DRILLSTRING_SOURCES})

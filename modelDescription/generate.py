@@ -11,7 +11,10 @@ enumerations in ``types.csv``.  This script writes
 
 so the XML and the C code cannot disagree.
 
-Usage: generate.py OUTDIR
+Usage: generate.py [--fmu NAME] OUTDIR
+
+NAME is Drillstring (default: tables in modelDescription/) or another FMU of
+this project listed in FMUS (tables in modelDescription/<name in lower case>/).
 """
 
 import csv
@@ -22,8 +25,10 @@ from xml.sax.saxutils import quoteattr
 
 HERE = Path(__file__).resolve().parent
 
-MODEL_NAME = "Drillstring"
-DESCRIPTION = "Drillstring stick-slip dynamics (DLPM, finite-element and lumped models) integrated with CVODE"
+# FMU name -> (folder with variables/*.csv and types.csv, description)
+FMUS = {
+    "Drillstring": (HERE, "Drillstring stick-slip dynamics (DLPM, finite-element and lumped models) integrated with CVODE"),
+}
 
 # unit -> (base-unit exponents, [(displayUnit, factor, offset)])
 # FMI 2.0: value_displayUnit = factor * value_unit + offset
@@ -60,9 +65,9 @@ CAUSALITIES = ["parameter", "calculatedParameter", "input", "output", "local", "
 VARIABILITIES = ["constant", "fixed", "tunable", "discrete", "continuous"]
 
 
-def read_table():
+def read_table(folder):
     rows = []
-    for path in sorted((HERE / "variables").glob("*.csv")):
+    for path in sorted((folder / "variables").glob("*.csv")):
         with open(path, newline="") as f:
             for line, row in enumerate(csv.DictReader(f), start=2):
                 if None in row:
@@ -89,9 +94,12 @@ def read_table():
     return rows
 
 
-def read_types():
+def read_types(folder):
     types = {}
-    with open(HERE / "types.csv", newline="") as f:
+    path = folder / "types.csv"
+    if not path.exists():
+        return types
+    with open(path, newline="") as f:
         for row in csv.DictReader(f):
             types.setdefault(row["type"], []).append((int(row["value"]), row["item"], row["description"]))
     return types
@@ -103,15 +111,15 @@ def initial_of(r):
     return "exact"
 
 
-def xml(rows, types, guid):
+def xml(rows, types, guid, model_name, description):
     out = ['<?xml version="1.0" encoding="UTF-8"?>']
     out.append(
-        f'<fmiModelDescription fmiVersion="2.0" modelName="{MODEL_NAME}" guid="{guid}"\n'
-        f'  description={quoteattr(DESCRIPTION)} generationTool="modelDescription/generate.py"\n'
+        f'<fmiModelDescription fmiVersion="2.0" modelName="{model_name}" guid="{guid}"\n'
+        f'  description={quoteattr(description)} generationTool="modelDescription/generate.py"\n'
         f'  variableNamingConvention="flat" numberOfEventIndicators="0">'
     )
     out.append(
-        f'  <CoSimulation modelIdentifier="{MODEL_NAME}" canHandleVariableCommunicationStepSize="true"\n'
+        f'  <CoSimulation modelIdentifier="{model_name}" canHandleVariableCommunicationStepSize="true"\n'
         '    canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"\n'
         '    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"\n'
         '    needsExecutionTool="false" canGetAndSetFMUstate="true" canSerializeFMUstate="true"/>'
@@ -127,7 +135,8 @@ def xml(rows, types, guid):
             out.append(f'      <DisplayUnit name="{name}" factor="{factor!r}" offset="{offset!r}"/>')
         out.append("    </Unit>")
     out.append("  </UnitDefinitions>")
-    out.append("  <TypeDefinitions>")
+    if types:
+        out.append("  <TypeDefinitions>")
     for tname, items in types.items():
         out.append(f'    <SimpleType name="{tname}">')
         out.append("      <Enumeration>")
@@ -135,7 +144,8 @@ def xml(rows, types, guid):
             out.append(f'        <Item name="{item}" value="{value}" description={quoteattr(desc)}/>')
         out.append("      </Enumeration>")
         out.append("    </SimpleType>")
-    out.append("  </TypeDefinitions>")
+    if types:
+        out.append("  </TypeDefinitions>")
     out.append("  <LogCategories>")
     for name, desc in LOG_CATEGORIES:
         out.append(f'    <Category name="{name}" description={quoteattr(desc)}/>')
@@ -287,12 +297,13 @@ def source(rows, types):
     for tname, items in types.items():
         for value, item, _ in items:
             out.append(f'    {{"{tname}", {value}, "{item}"}},')
+    out.append('    {"", 0, ""},  /* keeps the table non-empty */')
     out.append("};")
     out.append("")
     out.append("const char *enumeration_item(const char *type, int value)")
     out.append("{")
     out.append("    size_t i;")
-    out.append("    for (i = 0; i < sizeof ENUM_ITEMS / sizeof ENUM_ITEMS[0]; i++)")
+    out.append("    for (i = 0; i + 1 < sizeof ENUM_ITEMS / sizeof ENUM_ITEMS[0]; i++)")
     out.append("        if (ENUM_ITEMS[i].value == value && strcmp(ENUM_ITEMS[i].type, type) == 0)")
     out.append("            return ENUM_ITEMS[i].item;")
     out.append("    return NULL;")
@@ -301,20 +312,25 @@ def source(rows, types):
 
 
 def main():
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    name = "Drillstring"
+    if len(args) == 3 and args[0] == "--fmu":
+        name, args = args[1], args[2:]
+    if len(args) != 1 or name not in FMUS:
         sys.exit(__doc__)
-    outdir = Path(sys.argv[1])
+    folder, description = FMUS[name]
+    outdir = Path(args[0])
     outdir.mkdir(parents=True, exist_ok=True)
-    rows = read_table()
-    types = read_types()
-    # The GUID is a hash of the table, so any change to the interface changes it.
-    digest = hashlib.sha256()
-    for path in sorted((HERE / "variables").glob("*.csv")) + [HERE / "types.csv"]:
+    rows = read_table(folder)
+    types = read_types(folder)
+    # The GUID is a hash of the tables, so any change to the interface changes it.
+    digest = hashlib.sha256(name.encode())
+    for path in sorted((folder / "variables").glob("*.csv")) + sorted(folder.glob("types.csv")):
         digest.update(path.read_bytes())
     h = digest.hexdigest()
     guid = "{" + f"{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}" + "}"
     for name, text in (
-        ("modelDescription.xml", xml(rows, types, guid)),
+        ("modelDescription.xml", xml(rows, types, guid, name, description)),
         ("variables.h", header(rows, types, guid)),
         ("variables.c", source(rows, types)),
     ):

@@ -1,7 +1,7 @@
 /* The models compiled into the Drillstring FMU, selected by the `model` parameter. */
 #include <stdio.h>
 
-#include "instance.h"
+#include "../instance.h"
 
 extern const ModelOps DLPM_MODEL;
 
