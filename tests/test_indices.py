@@ -34,6 +34,19 @@ def test_square_wave_stuck_fraction_and_period_are_the_duty_cycle_and_the_cycle_
     assert ix["stick_onsets"] == 20
 
 
+def test_a_stutter_at_break_away_is_not_a_new_cycle():
+    # in one stick phase the bit creeps at 2 mm/s for 50 ms and sticks again
+    t, w = square_wave(period=5.0, stuck_time=2.0, slip_speed=12.0)
+    creep = (t >= 31.0) & (t < 31.05)
+    w[creep] = 0.002
+    ix = stick_slip_indices(t, w)
+    assert ix["period"] == pytest.approx(5.0, rel=1e-9)
+    assert ix["stick_onsets"] == 20
+    every = stick_slip_indices(t, w, min_slip_speed=0.0)
+    assert every["stick_onsets"] == 21
+    assert every["period"] == pytest.approx(95.0 / 20)
+
+
 def test_square_wave_stuck_flag_gives_the_same_indices_as_the_speed_threshold():
     t, w = square_wave(period=4.0, stuck_time=1.0, cycles=10)
     by_threshold = stick_slip_indices(t, w)

@@ -14,7 +14,7 @@ _trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2 has only tr
 
 
 def stick_slip_indices(time, bit_speed, surface_speed=None, stuck=None,
-                       transient=0.0, threshold=1e-3):
+                       transient=0.0, threshold=1e-3, min_slip_speed=None):
     """Stick-slip indices of a time history.
 
     Parameters
@@ -37,6 +37,12 @@ def stick_slip_indices(time, bit_speed, surface_speed=None, stuck=None,
     threshold : float, rad/s
         Speed below which the bit counts as stuck when ``stuck`` is not given;
         also the smallest peak-to-peak bit speed that counts as an oscillation.
+    min_slip_speed : float, rad/s, optional
+        For the period only: a slip phase counts as one (so that the next stick
+        onset starts a new cycle) only if |w_b| reaches this speed in it;
+        default 0.1 |Omega0|, or ``threshold`` if Omega0 is 0.  A bit that
+        breaks away and re-sticks at a crawl (a stutter at break-away) is then
+        one stick phase, not an extra cycle.  Use 0 to count every onset.
 
     Returns
     -------
@@ -51,7 +57,8 @@ def stick_slip_indices(time, bit_speed, surface_speed=None, stuck=None,
             max w_b / Omega0; NaN if Omega0 is 0.
         period : s
             Mean time between successive stick onsets (a sample flagged stuck
-            after one that is not).  With fewer than two onsets: the period of
+            after one that is not, and after a slip reaching
+            ``min_slip_speed``).  With fewer than two onsets: the period of
             the dominant peak of the bit-speed spectrum.  NaN when there is no
             oscillation: the detrended peak-to-peak bit speed is below
             ``threshold`` or the dominant period exceeds half the window (fewer
@@ -63,7 +70,7 @@ def stick_slip_indices(time, bit_speed, surface_speed=None, stuck=None,
         max_bit_speed, min_bit_speed : rad/s
             Extremes of the bit speed after the transient.
         stick_onsets : int
-            Number of stick onsets after the transient.
+            Number of stick onsets after the transient that count for the period.
 
     Raises
     ------
@@ -98,7 +105,9 @@ def stick_slip_indices(time, bit_speed, surface_speed=None, stuck=None,
 
     w_mean = _mean(w, t)
     w_max, w_min = float(w.max()), float(w.min())
-    onsets = np.flatnonzero(s[1:] & ~s[:-1]) + 1
+    if min_slip_speed is None:
+        min_slip_speed = 0.1 * abs(omega0) if omega0 != 0 else threshold
+    onsets = _cycle_onsets(s, w, min_slip_speed)
     if onsets.size >= 2:
         period = float((t[onsets[-1]] - t[onsets[0]]) / (onsets.size - 1))
     else:
@@ -123,6 +132,19 @@ def _same_length(values, keep, name):
     if a.shape != keep.shape:
         raise ValueError(f"{name} {a.shape} must have the length of time {keep.shape}")
     return a[keep]
+
+
+def _cycle_onsets(s, w, min_slip_speed):
+    """Indices of stick onsets preceded (since the last counted one) by a real slip."""
+    raw = np.flatnonzero(s[1:] & ~s[:-1]) + 1
+    if raw.size < 2 or min_slip_speed <= 0:
+        return raw
+    speed = np.abs(w)
+    counted = [raw[0]]
+    for i in raw[1:]:
+        if speed[counted[-1]:i].max() >= min_slip_speed:
+            counted.append(i)
+    return np.array(counted)
 
 
 def _mean(x, t):
