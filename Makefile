@@ -2,8 +2,8 @@
 PYTHON_SYS ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-BUILD := _build
-FMU := dist/Drillstring.fmu
+BUILD ?= _build
+FMU ?= dist/Drillstring.fmu
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind
 
 .PHONY: all setup system-packages fmu demo test bench clean

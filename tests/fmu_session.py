@@ -13,8 +13,11 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
+import os
+
 ROOT = Path(__file__).resolve().parents[1]
-FMU_PATH = ROOT / "dist" / "Drillstring.fmu"
+# DRILLSIM_FMU names another build (as for the drillsim harness)
+FMU_PATH = Path(os.environ.get("DRILLSIM_FMU", ROOT / "dist" / "Drillstring.fmu"))
 
 _libc = ctypes.CDLL(None)
 _libc.calloc.restype = ctypes.c_void_p
