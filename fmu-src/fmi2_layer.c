@@ -8,11 +8,36 @@
 
 #include "instance.h"
 
+/* The call-sequence masks, from the co-simulation state table of FMI 2.0.4
+ * (section 4.2.4).  StepInProgress and StepCanceled are never entered (steps are
+ * synchronous), StepFailed never (fmi2DoStep returns fmi2OK or fmi2Error, never
+ * fmi2Discard) and Fatal never (instances share nothing), so they have no bits. */
 #define ALL_STATES                                                                          \
     (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | \
      STATE_TERMINATED | STATE_ERROR)
+#define MASK_fmi2SetDebugLogging ALL_STATES
+#define MASK_fmi2SetupExperiment STATE_INSTANTIATED
+#define MASK_fmi2EnterInitializationMode STATE_INSTANTIATED
+#define MASK_fmi2ExitInitializationMode STATE_INITIALIZATION
+#define MASK_fmi2Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED)
+#define MASK_fmi2Reset ALL_STATES
 #define MASK_GET (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
 #define MASK_SET (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
+#define MASK_FMU_STATE ALL_STATES
+#define MASK_fmi2GetDirectionalDerivative MASK_GET
+#define MASK_fmi2SetRealInputDerivatives MASK_SET
+#define MASK_fmi2GetRealOutputDerivatives (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
+#define MASK_fmi2DoStep STATE_STEP_COMPLETE
+#define MASK_fmi2CancelStep 0u /* StepInProgress only */
+#define MASK_STATUS (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED)
+
+#define ALL_CATEGORIES ((unsigned int)LOG_CALLS * 2u - 1u)
+/* fmi2Instantiate(loggingOn = fmi2True) enables these: logCalls (a message per
+ * call, so per step) only when asked for by fmi2SetDebugLogging */
+#define DEFAULT_CATEGORIES (ALL_CATEGORIES & ~(unsigned int)LOG_CALLS)
+
+/* logCalls: every entry point says what it was called with */
+#define LOG_CALL(inst, ...) instance_log(inst, fmi2OK, LOG_CALLS, __VA_ARGS__)
 
 /* A relative tolerance on the communication point: masters accumulate t += h */
 #define TIME_TOLERANCE 1e-9
@@ -41,6 +66,14 @@ static const char *category_name(LogCategory c)
     case LOG_CALLS: return "logCalls";
     }
     return "logAll";
+}
+
+static unsigned int category_bit(const char *name)
+{
+    LogCategory k;
+    for (k = LOG_STATUS_ERROR; k <= LOG_CALLS; k <<= 1)
+        if (name && strcmp(name, category_name(k)) == 0) return (unsigned int)k;
+    return 0;
 }
 
 void instance_log(Instance *inst, fmi2Status status, LogCategory category, const char *fmt, ...)
@@ -154,33 +187,93 @@ static int build_model(Instance *inst, const char *fn)
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
+/* FMI 2.0.4 section 2.1.5: loggingOn with no categories enables every category,
+ * with categories exactly those; loggingOn = fmi2False with no categories
+ * switches debug logging off, with categories switches just those off.  Errors
+ * and warnings reach the logger whatever the setting (a status other than fmi2OK
+ * always comes with its message). */
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
     Instance *inst = (Instance *)c;
+    unsigned int bits = 0;
     size_t i;
-    if (bad_state(inst, "fmi2SetDebugLogging", ALL_STATES)) return fmi2Error;
-    inst->logging_on = loggingOn;
-    if (nCategories == 0) {
-        inst->log_categories = loggingOn ? ~0u : 0u;
-        return fmi2OK;
+    if (bad_state(inst, "fmi2SetDebugLogging", MASK_fmi2SetDebugLogging)) return fmi2Error;
+    if (nCategories > 0 && !categories) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetDebugLogging: categories is NULL but nCategories = %zu",
+                     nCategories);
+        return fmi2Error;
     }
+    /* check every name first, so a rejected call changes nothing */
     for (i = 0; i < nCategories; i++) {
-        unsigned int bit = 0;
-        LogCategory k;
-        for (k = LOG_STATUS_ERROR; k <= LOG_CALLS; k <<= 1)
-            if (categories[i] && strcmp(categories[i], category_name(k)) == 0) bit = k;
+        unsigned int bit = category_bit(categories[i]);
         if (!bit) {
-            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetDebugLogging: unknown log category \"%s\"",
+            instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                         "fmi2SetDebugLogging: unknown log category \"%s\" (this FMU has logStatusError, "
+                         "logStatusWarning, logEvents, logSolver, logCalls)",
                          categories[i] ? categories[i] : "(null)");
             return fmi2Error;
         }
-        if (loggingOn)
-            inst->log_categories |= bit;
-        else
-            inst->log_categories &= ~bit;
+        bits |= bit;
     }
+    if (loggingOn) {
+        inst->log_categories = nCategories > 0 ? bits : ALL_CATEGORIES;
+    } else {
+        inst->log_categories = nCategories > 0 ? inst->log_categories & ~bits : 0u;
+    }
+    inst->logging_on = inst->log_categories != 0;
+    LOG_CALL(inst, "fmi2SetDebugLogging(loggingOn = %d, nCategories = %zu)", (int)loggingOn, nCategories);
     return fmi2OK;
+}
+
+static int hex_digit(char ch)
+{
+    if (ch >= '0' && ch <= '9') return ch - '0';
+    if (ch >= 'a' && ch <= 'f') return ch - 'a' + 10;
+    if (ch >= 'A' && ch <= 'F') return ch - 'A' + 10;
+    return -1;
+}
+
+/* fmuResourceLocation as a local path: file:/p, file:///p and file://localhost/p,
+ * percent-decoded (RFC 8089, RFC 3986).  NULL when it is no local file URI or does
+ * not decode; no resource is read yet, so the caller only warns. */
+static char *resource_path(const char *uri)
+{
+    const char *p = uri;
+    const char *scheme = "file:";
+    char *path, *q;
+    int i;
+    if (!uri) return NULL;
+    for (i = 0; scheme[i]; i++, p++)
+        if (*p == 0 || (*p | 0x20) != scheme[i]) return NULL;
+    if (p[0] == '/' && p[1] == '/') {
+        p += 2;
+        if (strncmp(p, "localhost/", 10) == 0) p += 9;
+        else if (*p != '/') return NULL; /* file://host/...: not on this machine */
+    }
+    if (*p != '/') return NULL;
+    path = (char *)malloc(strlen(p) + 1);
+    if (!path) return NULL;
+    for (q = path; *p; p++) {
+        if (*p == '%') {
+            int hi = hex_digit(p[1]), lo = hi < 0 ? -1 : hex_digit(p[2]);
+            if (lo < 0 || (hi == 0 && lo == 0)) {
+                free(path);
+                return NULL;
+            }
+            *q++ = (char)(hi * 16 + lo);
+            p += 2;
+        } else {
+            *q++ = *p;
+        }
+    }
+    *q = 0;
+#ifdef _WIN32
+    /* file:///C:/dir -> C:/dir */
+    if (path[0] == '/' && path[1] && path[2] == ':') memmove(path, path + 1, strlen(path));
+#endif
+    while (q > path + 1 && q[-1] == '/') *--q = 0;
+    return path;
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -190,8 +283,6 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     Instance *inst;
     fmi2CallbackLogger logger = functions ? functions->logger : NULL;
     void *env = functions ? functions->componentEnvironment : NULL;
-    (void)visible;
-    (void)fmuResourceLocation; /* no resources are read (yet) */
 
     if (!instanceName || !*instanceName) {
         if (logger) logger(env, "?", fmi2Error, "logStatusError", "fmi2Instantiate: instanceName must be non-empty");
@@ -217,11 +308,21 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     strcpy(inst->name, instanceName);
     inst->logger = logger;
     inst->environment = env;
-    inst->logging_on = loggingOn;
-    inst->log_categories = loggingOn ? ~0u : 0u;
+    inst->logging_on = loggingOn != fmi2False;
+    inst->log_categories = ALL_CATEGORIES; /* no fmi2SetDebugLogging can precede this call: log it */
     inst->state = STATE_INSTANTIATED;
+    inst->resource_dir = resource_path(fmuResourceLocation);
     set_start_values(inst);
-    instance_log(inst, fmi2OK, LOG_CALLS, "fmi2Instantiate: %s", instanceName);
+    LOG_CALL(inst, "fmi2Instantiate(instanceName = \"%s\", fmuResourceLocation = \"%s\", visible = %d, "
+             "loggingOn = %d): resources at \"%s\"",
+             instanceName, fmuResourceLocation ? fmuResourceLocation : "(null)", (int)visible, (int)loggingOn,
+             inst->resource_dir ? inst->resource_dir : "(none)");
+    inst->log_categories = loggingOn ? DEFAULT_CATEGORIES : 0u;
+    if (fmuResourceLocation && !inst->resource_dir)
+        instance_log(inst, fmi2Warning, LOG_STATUS_WARNING,
+                     "fmi2Instantiate: fmuResourceLocation = \"%s\" is no local file URI (file:/path, "
+                     "file:///path); this FMU reads no resources, so it goes on",
+                     fmuResourceLocation);
     return inst;
 }
 
@@ -229,7 +330,9 @@ void fmi2FreeInstance(fmi2Component c)
 {
     Instance *inst = (Instance *)c;
     if (!inst) return;
+    LOG_CALL(inst, "fmi2FreeInstance() in state %s", state_name(inst->state));
     free_model(inst);
+    free(inst->resource_dir);
     free(inst->name);
     free(inst);
 }
@@ -238,9 +341,10 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
     Instance *inst = (Instance *)c;
-    (void)stopTimeDefined;
-    (void)stopTime;
-    if (bad_state(inst, "fmi2SetupExperiment", STATE_INSTANTIATED)) return fmi2Error;
+    if (bad_state(inst, "fmi2SetupExperiment", MASK_fmi2SetupExperiment)) return fmi2Error;
+    LOG_CALL(inst, "fmi2SetupExperiment(toleranceDefined = %d, tolerance = %.17g, startTime = %.17g, "
+             "stopTimeDefined = %d, stopTime = %.17g)",
+             (int)toleranceDefined, tolerance, startTime, (int)stopTimeDefined, stopTime);
     if (!isfinite(startTime)) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetupExperiment: startTime = %g is not finite", startTime);
         return fail(inst, STATE_ERROR);
@@ -254,7 +358,8 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2EnterInitializationMode", STATE_INSTANTIATED)) return fmi2Error;
+    if (bad_state(inst, "fmi2EnterInitializationMode", MASK_fmi2EnterInitializationMode)) return fmi2Error;
+    LOG_CALL(inst, "fmi2EnterInitializationMode()");
     inst->state = STATE_INITIALIZATION;
     return fmi2OK;
 }
@@ -262,7 +367,8 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2ExitInitializationMode", STATE_INITIALIZATION)) return fmi2Error;
+    if (bad_state(inst, "fmi2ExitInitializationMode", MASK_fmi2ExitInitializationMode)) return fmi2Error;
+    LOG_CALL(inst, "fmi2ExitInitializationMode()");
     if ((!inst->model || inst->inputs_changed) && build_model(inst, "fmi2ExitInitializationMode"))
         return fail(inst, STATE_ERROR);
     inst->state = STATE_STEP_COMPLETE;
@@ -272,7 +378,8 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 fmi2Status fmi2Terminate(fmi2Component c)
 {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2Terminate", STATE_STEP_COMPLETE | STATE_STEP_FAILED)) return fmi2Error;
+    if (bad_state(inst, "fmi2Terminate", MASK_fmi2Terminate)) return fmi2Error;
+    LOG_CALL(inst, "fmi2Terminate() at t = %.17g s", inst->time);
     if (inst->ops && inst->ops->log_statistics) inst->ops->log_statistics(inst, inst->model);
     inst->state = STATE_TERMINATED;
     return fmi2OK;
@@ -281,7 +388,8 @@ fmi2Status fmi2Terminate(fmi2Component c)
 fmi2Status fmi2Reset(fmi2Component c)
 {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2Reset", ALL_STATES)) return fmi2Error;
+    if (bad_state(inst, "fmi2Reset", MASK_fmi2Reset)) return fmi2Error;
+    LOG_CALL(inst, "fmi2Reset() in state %s", state_name(inst->state));
     free_model(inst);
     set_start_values(inst);
     inst->start_time = 0;
@@ -328,6 +436,7 @@ static fmi2Status get_values(Instance *inst, const char *fn, const fmi2ValueRefe
 {
     size_t k;
     if (bad_state(inst, fn, MASK_GET)) return fmi2Error;
+    LOG_CALL(inst, "%s(nvr = %zu)", fn, n);
     if (n > 0 && (!vr || !out)) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: NULL array argument", fn);
         return fmi2Error;
@@ -370,6 +479,7 @@ static fmi2Status set_values(Instance *inst, const char *fn, const fmi2ValueRefe
 {
     size_t k;
     if (bad_state(inst, fn, MASK_SET)) return fmi2Error;
+    LOG_CALL(inst, "%s(nvr = %zu)", fn, n);
     if (n > 0 && (!vr || !in)) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: NULL array argument", fn);
         return fmi2Error;
@@ -389,6 +499,7 @@ static fmi2Status set_values(Instance *inst, const char *fn, const fmi2ValueRefe
     for (k = 0; k < n; k++) {
         if (inst->values[vr[k]] != in[k]) inst->inputs_changed = 1;
         inst->values[vr[k]] = in[k];
+        LOG_CALL(inst, "%s: %s = %.17g", fn, VARIABLES[variable_index(vr[k])].name, in[k]);
     }
     return fmi2OK;
 }
@@ -430,6 +541,7 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     Instance *inst = (Instance *)c;
     (void)value;
     if (bad_state(inst, "fmi2GetString", MASK_GET)) return fmi2Error;
+    LOG_CALL(inst, "fmi2GetString(nvr = %zu)", nvr);
     if (nvr == 0) return fmi2OK;
     instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2GetString: unknown value reference %u (no String variables)",
                  vr ? vr[0] : 0u);
@@ -470,6 +582,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     Instance *inst = (Instance *)c;
     (void)value;
     if (bad_state(inst, "fmi2SetString", MASK_SET)) return fmi2Error;
+    LOG_CALL(inst, "fmi2SetString(nvr = %zu)", nvr);
     if (nvr == 0) return fmi2OK;
     instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetString: unknown value reference %u (no String variables)",
                  vr ? vr[0] : 0u);
@@ -488,10 +601,12 @@ typedef struct {
     unsigned char *data;
 } FmuState;
 
-static fmi2Status unsupported(fmi2Component c, const char *fn)
+/* A function the capability flags exclude: still checked against its state mask,
+ * so the message names the state when the call would be illegal anyway. */
+static fmi2Status unsupported(fmi2Component c, const char *fn, unsigned int mask)
 {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, fn, ALL_STATES)) return fmi2Error;
+    if (bad_state(inst, fn, mask)) return fmi2Error;
     instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: not supported by this FMU (see its capability flags)", fn);
     return fmi2Error;
 }
@@ -546,7 +661,8 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
     Instance *inst = (Instance *)c;
     Writer w = {NULL, 0, 0, 0};
     FmuState *s;
-    if (bad_state(inst, "fmi2GetFMUstate", ALL_STATES)) return fmi2Error;
+    if (bad_state(inst, "fmi2GetFMUstate", MASK_FMU_STATE)) return fmi2Error;
+    LOG_CALL(inst, "fmi2GetFMUstate()");
     if (!state) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2GetFMUstate: FMUstate pointer is NULL");
         return fmi2Error;
@@ -585,7 +701,8 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
     const ModelOps *ops;
     void *m = NULL;
 
-    if (bad_state(inst, "fmi2SetFMUstate", ALL_STATES)) return fmi2Error;
+    if (bad_state(inst, "fmi2SetFMUstate", MASK_FMU_STATE)) return fmi2Error;
+    LOG_CALL(inst, "fmi2SetFMUstate()");
     if (!s || !s->data) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetFMUstate: FMUstate is NULL");
         return fmi2Error;
@@ -653,7 +770,8 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     Instance *inst = (Instance *)c;
     FmuState *s;
-    if (bad_state(inst, "fmi2FreeFMUstate", ALL_STATES)) return fmi2Error;
+    if (bad_state(inst, "fmi2FreeFMUstate", MASK_FMU_STATE)) return fmi2Error;
+    LOG_CALL(inst, "fmi2FreeFMUstate()");
     if (!state || !*state) return fmi2OK;
     s = (FmuState *)*state;
     free(s->data);
@@ -665,7 +783,8 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2SerializedFMUstateSize", ALL_STATES)) return fmi2Error;
+    if (bad_state(inst, "fmi2SerializedFMUstateSize", MASK_FMU_STATE)) return fmi2Error;
+    LOG_CALL(inst, "fmi2SerializedFMUstateSize()");
     if (!state || !size) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SerializedFMUstateSize: NULL argument");
         return fmi2Error;
@@ -678,7 +797,8 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte b
 {
     Instance *inst = (Instance *)c;
     const FmuState *s = (const FmuState *)state;
-    if (bad_state(inst, "fmi2SerializeFMUstate", ALL_STATES)) return fmi2Error;
+    if (bad_state(inst, "fmi2SerializeFMUstate", MASK_FMU_STATE)) return fmi2Error;
+    LOG_CALL(inst, "fmi2SerializeFMUstate()");
     if (!s || !bytes || size < s->size) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SerializeFMUstate: buffer of %zu bytes for a state of %zu",
                      size, s ? s->size : 0);
@@ -694,7 +814,8 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     Reader r;
     char model[32];
     FmuState *s;
-    if (bad_state(inst, "fmi2DeSerializeFMUstate", ALL_STATES)) return fmi2Error;
+    if (bad_state(inst, "fmi2DeSerializeFMUstate", MASK_FMU_STATE)) return fmi2Error;
+    LOG_CALL(inst, "fmi2DeSerializeFMUstate()");
     if (!bytes || !state) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2DeSerializeFMUstate: NULL argument");
         return fmi2Error;
@@ -719,19 +840,19 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         const fmi2ValueReference z[], size_t nz, const fmi2Real dv[], fmi2Real dz[])
 {
     (void)u, (void)nu, (void)z, (void)nz, (void)dv, (void)dz;
-    return unsupported(c, "fmi2GetDirectionalDerivative");
+    return unsupported(c, "fmi2GetDirectionalDerivative", MASK_fmi2GetDirectionalDerivative);
 }
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
     (void)vr, (void)nvr, (void)order, (void)value;
-    return unsupported(c, "fmi2SetRealInputDerivatives");
+    return unsupported(c, "fmi2SetRealInputDerivatives", MASK_fmi2SetRealInputDerivatives);
 }
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
     (void)vr, (void)nvr, (void)order, (void)value;
-    return unsupported(c, "fmi2GetRealOutputDerivatives");
+    return unsupported(c, "fmi2GetRealOutputDerivatives", MASK_fmi2GetRealOutputDerivatives);
 }
 
 /* ---- stepping ----------------------------------------------------------------------- */
@@ -741,8 +862,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 {
     Instance *inst = (Instance *)c;
     double t_end;
-    (void)noSetFMUStatePriorToCurrentPoint;
-    if (bad_state(inst, "fmi2DoStep", STATE_STEP_COMPLETE)) return fmi2Error;
+    if (bad_state(inst, "fmi2DoStep", MASK_fmi2DoStep)) return fmi2Error;
+    LOG_CALL(inst, "fmi2DoStep(currentCommunicationPoint = %.17g, communicationStepSize = %.17g, "
+             "noSetFMUStatePriorToCurrentPoint = %d)",
+             currentCommunicationPoint, communicationStepSize, (int)noSetFMUStatePriorToCurrentPoint);
     if (!(communicationStepSize > 0) || !isfinite(communicationStepSize)) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2DoStep: communicationStepSize = %.17g must be > 0",
                      communicationStepSize);
@@ -771,42 +894,70 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 fmi2Status fmi2CancelStep(fmi2Component c)
 {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2CancelStep", 0)) return fmi2Error; /* steps never run asynchronously */
+    if (bad_state(inst, "fmi2CancelStep", MASK_fmi2CancelStep)) return fmi2Error; /* never StepInProgress */
     return fmi2Error;
 }
 
+static const char *status_kind_name(fmi2StatusKind s)
+{
+    switch (s) {
+    case fmi2DoStepStatus: return "fmi2DoStepStatus";
+    case fmi2PendingStatus: return "fmi2PendingStatus";
+    case fmi2LastSuccessfulTime: return "fmi2LastSuccessfulTime";
+    case fmi2Terminated: return "fmi2Terminated";
+    }
+    return "an unknown fmi2StatusKind";
+}
+
+/* FMI 2.0.4 section 2.1.3: fmi2Discard when the slave cannot return the status asked
+ * for.  Steps are synchronous, so only the last successful time and the terminate
+ * flag exist. */
+static int status_call(Instance *inst, const char *fn, fmi2StatusKind s, const void *value, fmi2StatusKind available)
+{
+    if (bad_state(inst, fn, MASK_STATUS)) return 1;
+    LOG_CALL(inst, "%s(%s)", fn, status_kind_name(s));
+    if (!value) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: value is NULL", fn);
+        return 1;
+    }
+    if (s != available) {
+        instance_log(inst, fmi2Discard, LOG_STATUS_WARNING, "%s: %s is not available (steps are synchronous)", fn,
+                     status_kind_name(s));
+        return 2;
+    }
+    return 0;
+}
+
+static fmi2Status status_result(int r) { return r == 0 ? fmi2OK : r == 2 ? fmi2Discard : fmi2Error; }
+
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 {
-    (void)s, (void)value;
-    return unsupported(c, "fmi2GetStatus");
+    /* fmi2DoStepStatus exists only after fmi2DoStep returned fmi2Pending, which it never does */
+    return status_result(status_call((Instance *)c, "fmi2GetStatus", s, value, (fmi2StatusKind)-1));
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2GetRealStatus", MASK_GET)) return fmi2Error;
-    if (s != fmi2LastSuccessfulTime || !value) return unsupported(c, "fmi2GetRealStatus");
-    *value = inst->time;
-    return fmi2OK;
+    int r = status_call(inst, "fmi2GetRealStatus", s, value, fmi2LastSuccessfulTime);
+    if (r == 0) *value = inst->time;
+    return status_result(r);
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
-    (void)s, (void)value;
-    return unsupported(c, "fmi2GetIntegerStatus");
+    return status_result(status_call((Instance *)c, "fmi2GetIntegerStatus", s, value, (fmi2StatusKind)-1));
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2GetBooleanStatus", MASK_GET)) return fmi2Error;
-    if (s != fmi2Terminated || !value) return unsupported(c, "fmi2GetBooleanStatus");
-    *value = fmi2False;
-    return fmi2OK;
+    int r = status_call(inst, "fmi2GetBooleanStatus", s, value, fmi2Terminated);
+    if (r == 0) *value = fmi2False; /* the FMU never asks the master to stop */
+    return status_result(r);
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
-    (void)s, (void)value;
-    return unsupported(c, "fmi2GetStringStatus");
+    return status_result(status_call((Instance *)c, "fmi2GetStringStatus", s, value, (fmi2StatusKind)-1));
 }

@@ -61,6 +61,7 @@ struct Instance {
     char *name;
     fmi2CallbackLogger logger;
     fmi2ComponentEnvironment environment;
+    char *resource_dir;     /* fmuResourceLocation decoded to a local path, or NULL */
     int logging_on;
     unsigned int log_categories;
 
