@@ -1,0 +1,69 @@
+"""fmuResourceLocation (FMI 2.0.4 section 2.1.6): a URI per RFC 3986; for a local
+directory file:/path, file:///path or file://localhost/path, percent-encoded
+(RFC 8089).  The FMU reads no resource yet, but decodes the URI to a local path and
+keeps it in the instance (reported by fmi2Instantiate under logCalls)."""
+
+import ctypes
+import re
+from pathlib import Path
+
+import pytest
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+from fmu_session import Drillstring, unzipped_fmu
+
+RESOURCES = re.compile(r'resources at "(.*)"$')
+
+
+def instantiate(uri):
+    """Instantiate with `uri` as fmuResourceLocation; return (decoded path, messages)."""
+    md, unzipped = unzipped_fmu()
+    received = []
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="Drillstring", instanceName="r")
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(lambda e, n, s, c, m: received.append((s, c.decode(), m.decode())))
+    slave.dll.fmi2Instantiate.restype = ctypes.c_void_p
+    component = slave.dll.fmi2Instantiate(b"r", 1, md.guid.encode(), uri, ctypes.byref(callbacks), 0, 1)
+    assert component, received
+    slave.dll.fmi2FreeInstance(ctypes.c_void_p(component))
+    path = [RESOURCES.search(m).group(1) for s, c, m in received if c == "logCalls" and RESOURCES.search(m)]
+    assert len(path) == 1, received
+    return path[0], received
+
+
+@pytest.mark.parametrize("uri, path", [
+    (b"file:/tmp/drill%20string/resources", "/tmp/drill string/resources"),
+    (b"file:///tmp/drill%20string/resources", "/tmp/drill string/resources"),
+    (b"file:///tmp/drill%20string/resources/", "/tmp/drill string/resources"),
+    (b"file://localhost/tmp/x/resources", "/tmp/x/resources"),
+    (b"FILE:///tmp/%C3%BCber%2Bmud", "/tmp/\u00fcber+mud"),
+    (b"file:///tmp/no-encoding_needed.~x", "/tmp/no-encoding_needed.~x"),
+])
+def test_file_uris_are_decoded_to_the_local_path(uri, path):
+    decoded, messages = instantiate(uri)
+    assert decoded == path
+    assert not [m for s, c, m in messages if s != 0]
+
+
+@pytest.mark.parametrize("uri", [
+    b"http://example.org/resources", b"file://otherhost/tmp/resources", b"file:relative/path",
+    b"file:///tmp/bad%2", b"file:///tmp/bad%zz", b"file:///tmp/nul%00byte",
+])
+def test_other_uris_are_kept_as_no_path_with_a_warning(uri):
+    decoded, messages = instantiate(uri)
+    assert decoded == "(none)"
+    warnings = [m for s, c, m in messages if c == "logStatusWarning"]
+    assert len(warnings) == 1 and "is no local file URI" in warnings[0]
+
+
+def test_no_resource_location_is_accepted_silently():
+    decoded, messages = instantiate(None)
+    assert decoded == "(none)"
+    assert [c for s, c, m in messages] == ["logCalls"]
+
+
+def test_fmpy_resource_uri_of_the_unzipped_fmu_decodes_to_its_directory():
+    """fmpy passes Path(unzipDirectory, 'resources').as_uri(); the decoded path is that directory."""
+    with Drillstring() as ds:
+        decoded = [RESOURCES.search(m).group(1) for s, c, m in ds.messages if RESOURCES.search(m)]
+        assert decoded == [str(Path(ds.dir, "resources"))]
