@@ -34,7 +34,9 @@ int solver_set_root_directions(Solver *s, int *directions);
 int solver_set_stop_time(Solver *s, double tstop);
 
 /* One internal step (CV_ONE_STEP). Returns 0 ok (*root = 1 if it stopped at a root,
- * with y at *t_reached), non-zero on failure (logged with CVODE's flag name). */
+ * with y at *t_reached), non-zero on failure (logged with CVODE's flag name).  As
+ * CVODE's mxstep in normal mode: at most 100000 steps towards one t_toward (more
+ * fail with CV_TOO_MUCH_WORK), so step towards nearer targets if you need more. */
 int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *root);
 /* Roots found at the last root return: info[i] = +1/-1 for a crossing, else 0 */
 int solver_root_info(Solver *s, int *info);

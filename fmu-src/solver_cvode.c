@@ -1,5 +1,7 @@
 /* CVODE behind solver.h.  Creation order: context, vectors, integrator, linear
  * solver; freeing goes the other way (solver before the vectors it wraps). */
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -13,6 +15,10 @@
 
 #include "solver.h"
 
+/* CVODE's mxstep: internal steps allowed towards one target time.  CV_ONE_STEP
+ * mode never counts them (every call is one step), so solver_step does. */
+#define MAX_STEPS_TOWARDS 100000L
+
 struct Solver {
     Instance *inst;
     SolverConfig config;
@@ -23,6 +29,8 @@ struct Solver {
     SUNLinearSolver linear;
     SUNNonlinearSolver nonlinear;
     long restarts;
+    double toward;      /* the target of the current run of solver_step calls */
+    long steps_toward;  /* steps taken towards it */
     long totals[5]; /* statistics before the last CVodeReInit, which zeroes CVODE's own */
 };
 
@@ -50,9 +58,9 @@ static int roots_adapter(realtype t, N_Vector y, realtype *g, void *data)
 static void error_handler(int code, const char *module, const char *function, char *msg, void *data)
 {
     Solver *s = (Solver *)data;
-    char *name = CVodeGetReturnFlagName(code);
+    char *name = code == CV_WARNING ? NULL : CVodeGetReturnFlagName(code);
     instance_log(s->inst, code < 0 ? fmi2Error : fmi2Warning, code < 0 ? LOG_STATUS_ERROR : LOG_STATUS_WARNING,
-                 "%s %s (%s): %s", module, function, name ? name : "?", msg);
+                 "%s %s (%s): %s", module, function, code == CV_WARNING ? "CV_WARNING" : name ? name : "?", msg);
     free(name);
 }
 
@@ -87,7 +95,7 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     if (check(s, CVodeInit(s->cvode, rhs_adapter, t0, s->y), "CVodeInit")) goto failed;
     if (check(s, CVodeSetUserData(s->cvode, s), "CVodeSetUserData")) goto failed;
     if (check(s, CVodeSVtolerances(s->cvode, config->rtol, s->atol), "CVodeSVtolerances")) goto failed;
-    if (check(s, CVodeSetMaxNumSteps(s->cvode, 100000), "CVodeSetMaxNumSteps")) goto failed;
+    if (check(s, CVodeSetMaxNumSteps(s->cvode, MAX_STEPS_TOWARDS), "CVodeSetMaxNumSteps")) goto failed;
     if (config->max_step > 0 && check(s, CVodeSetMaxStep(s->cvode, config->max_step), "CVodeSetMaxStep"))
         goto failed;
     switch (config->method) {
@@ -142,6 +150,7 @@ int solver_reinit(Solver *s, double t0, const double *y0)
     read_counters(s, c);
     for (i = 0; i < 5; i++) s->totals[i] += c[i];
     s->restarts++;
+    s->steps_toward = 0; /* a restored copy restarts too: both count alike */
     memcpy(N_VGetArrayPointer(s->y), y0, (size_t)s->config.n * sizeof(double));
     return check(s, CVodeReInit(s->cvode, t0, s->y), "CVodeReInit");
 }
@@ -158,8 +167,31 @@ int solver_set_stop_time(Solver *s, double tstop)
 
 int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *root)
 {
-    realtype t = 0;
-    int flag = CVode(s->cvode, t_toward, s->y, &t, CV_ONE_STEP);
+    realtype t = 0, tn = 0, h = 0;
+    long nst = 0;
+    int flag;
+    if (t_toward != s->toward) {
+        s->toward = t_toward;
+        s->steps_toward = 0;
+    }
+    if (++s->steps_toward > MAX_STEPS_TOWARDS) {
+        /* e.g. steps below the resolution of t (CVODE warns "t + h = t" and goes on) */
+        CVodeGetCurrentTime(s->cvode, &tn);
+        CVodeGetLastStep(s->cvode, &h);
+        instance_log(s->inst, fmi2Error, LOG_STATUS_ERROR,
+                     "CVODE: CVode failed with CV_TOO_MUCH_WORK (mxstep = %ld steps towards t = %.17g, counted by "
+                     "the wrapper in CV_ONE_STEP mode): reached t = %.17g, last step h = %g s",
+                     MAX_STEPS_TOWARDS, t_toward, tn, h);
+        return 1;
+    }
+    /* The first step after a (re)start towards a target within roundoff of t
+     * (a communication step of an ulp or two) would fail with CV_TOO_CLOSE; in
+     * CV_ONE_STEP mode the target only sizes that first step, so aim a little further. */
+    CVodeGetNumSteps(s->cvode, &nst);
+    CVodeGetCurrentTime(s->cvode, &tn);
+    if (nst == 0 && fabs(t_toward - tn) < 8 * DBL_EPSILON * fmax(fabs(tn), fabs(t_toward)))
+        t_toward = tn + copysign(8 * DBL_EPSILON * fmax(1.0, fabs(tn)), t_toward - tn);
+    flag = CVode(s->cvode, t_toward, s->y, &t, CV_ONE_STEP);
     if (check(s, flag, "CVode")) return 1;
     *t_reached = t;
     *root = flag == CV_ROOT_RETURN;
