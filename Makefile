@@ -6,7 +6,7 @@ BUILD ?= _build
 FMU ?= dist/Drillstring.fmu
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind
 
-.PHONY: all setup system-packages fmu demo test bench clean
+.PHONY: all setup system-packages fmu demo test bench clean check-memory
 
 all: fmu
 
@@ -41,6 +41,22 @@ demo: fmu
 
 test: fmu
 	$(PY) -m pytest tests -q
+
+# Memory checks (tests/memcheck/memcheck_driver.c): every model through instantiate,
+# stick-slip steps, FMU state save/restore/serialize, reset, error paths and free.
+# valgrind on the shipped binary, then the same driver linked with the sources built
+# with AddressSanitizer + UBSan.  Both must report zero errors and zero leaks.
+MEMCHECK_BUILD := $(BUILD)/memcheck
+VALGRIND := valgrind --error-exitcode=1 --leak-check=full --show-leak-kinds=all --errors-for-leak-kinds=all
+check-memory: fmu
+	cmake -S build -B $(MEMCHECK_BUILD) -DMEMCHECK=ON -DFMI_HEADERS=$(FMI_HEADERS) \
+	  -DFMU_DIR=$(CURDIR)/$(MEMCHECK_BUILD)/fmu -DPython3_EXECUTABLE=$(CURDIR)/$(PY) \
+	  -DCMAKE_BUILD_TYPE=Release > $(BUILD)/memcheck.log || (cat $(BUILD)/memcheck.log; exit 1)
+	cmake --build $(MEMCHECK_BUILD) -j2 --target memcheck_Drillstring memcheck_Drillstring_asan
+	$(VALGRIND) $(MEMCHECK_BUILD)/memcheck_Drillstring $(BUILD)/fmu/binaries/linux64/Drillstring.so
+	ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  $(MEMCHECK_BUILD)/memcheck_Drillstring_asan
+	@echo "check-memory: valgrind and ASan/UBSan found no errors and no leaks"
 
 bench: fmu
 	$(PY) bench/run_bench.py

@@ -5,6 +5,7 @@ project(Drillstring C)
 
 set(FMI_HEADERS "" CACHE PATH "directory with fmi2Functions.h (the installed fmpy's c-code/)")
 set(FMU_DIR "${CMAKE_BINARY_DIR}/fmu" CACHE PATH "where the unzipped FMU tree is assembled")
+option(MEMCHECK "also build the memory-check drivers of `make check-memory` (tests/memcheck)" OFF)
 if(NOT EXISTS "${FMI_HEADERS}/fmi2Functions.h")
   message(FATAL_ERROR "FMI_HEADERS=${FMI_HEADERS} holds no fmi2Functions.h")
 endif()
@@ -38,6 +39,7 @@ function(add_fmu NAME TABLE_DIR)
     COMMAND Python3::Interpreter "${ROOT}/modelDescription/generate.py" --fmu ${NAME} "${GEN}"
     DEPENDS "${ROOT}/modelDescription/generate.py" ${TABLES}
     COMMENT "Generating modelDescription.xml and variables.[ch] of ${NAME} from its variable table")
+  set_property(GLOBAL PROPERTY FMU_MODEL_SOURCES_${NAME} ${ARGN})
   add_library(${NAME} SHARED ${FMI_LAYER_SOURCES} ${ARGN} "${GEN}/variables.c")
   target_include_directories(${NAME} PRIVATE "${ROOT}/fmu-src" "${GEN}" "${FMI_HEADERS}" "${SUNDIALS_INCLUDE}")
   target_compile_options(${NAME} PRIVATE -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter
@@ -53,3 +55,33 @@ endfunction()
 
 file(GLOB_RECURSE DRILLSTRING_SOURCES "${ROOT}/fmu-src/models/*.c" "${ROOT}/fmu-src/bitlaws/*.c")
 add_fmu(Drillstring "${ROOT}/modelDescription" ${DRILLSTRING_SOURCES})
+
+# add_memcheck(NAME): the drivers of `make check-memory` for the FMU NAME of add_fmu:
+# memcheck_NAME dlopens the shipped binary (for valgrind); memcheck_NAME_asan links
+# the same sources built with AddressSanitizer and UBSan.
+function(add_memcheck NAME)
+  set(GEN "${CMAKE_BINARY_DIR}/generated/${NAME}")
+  set(DRIVER "${ROOT}/tests/memcheck/memcheck_driver.c")
+  get_property(MODEL_SOURCES GLOBAL PROPERTY FMU_MODEL_SOURCES_${NAME})
+  set(WARNINGS -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter)
+  add_executable(memcheck_${NAME} "${DRIVER}" "${GEN}/variables.c")
+  add_dependencies(memcheck_${NAME} ${NAME}) # the generated tables come from the FMU's target
+  target_include_directories(memcheck_${NAME} PRIVATE "${GEN}" "${FMI_HEADERS}")
+  target_compile_options(memcheck_${NAME} PRIVATE ${WARNINGS} -g -O1)
+  target_compile_definitions(memcheck_${NAME} PRIVATE _POSIX_C_SOURCE=200809L)
+  target_link_libraries(memcheck_${NAME} PRIVATE ${CMAKE_DL_LIBS} m)
+
+  set(SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_executable(memcheck_${NAME}_asan "${DRIVER}" ${FMI_LAYER_SOURCES} ${MODEL_SOURCES} "${GEN}/variables.c")
+  add_dependencies(memcheck_${NAME}_asan ${NAME})
+  target_include_directories(memcheck_${NAME}_asan PRIVATE "${ROOT}/fmu-src" "${GEN}" "${FMI_HEADERS}"
+                             "${SUNDIALS_INCLUDE}")
+  target_compile_options(memcheck_${NAME}_asan PRIVATE ${WARNINGS} -g -O1 ${SANITIZE})
+  target_compile_definitions(memcheck_${NAME}_asan PRIVATE _POSIX_C_SOURCE=200809L DIRECT_LINK)
+  target_link_options(memcheck_${NAME}_asan PRIVATE ${SANITIZE})
+  target_link_libraries(memcheck_${NAME}_asan PRIVATE -Wl,--start-group ${SUNDIALS_STATIC} -Wl,--end-group m)
+endfunction()
+
+if(MEMCHECK)
+  add_memcheck(Drillstring)
+endif()

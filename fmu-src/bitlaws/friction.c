@@ -1,9 +1,12 @@
 #include <math.h>
+#include <string.h>
 
 #include "friction.h"
 
 void friction_read(Friction *f, const Instance *inst)
 {
+    /* padding too: models compare and save the struct as bytes (memcmp, put_bytes) */
+    memset(f, 0, sizeof *f);
     f->law = (int)V(inst, friction_law);
     f->radius = V(inst, bit_radius);
     f->mu_static = V(inst, mu_static);

@@ -1,0 +1,440 @@
+/* Memory-check driver for `make check-memory`: runs every model of the Drillstring
+ * FMU through the FMI 2.0 calls an importer makes -- instantiate, stick-slip steps
+ * with changing inputs, FMU state get/set/serialize/deserialize (replays compared
+ * bit for bit, also in a second instance), terminate, reset, free in every state --
+ * and through the error paths (bad parameters, a CVODE failure, illegal calls,
+ * corrupt state bytes, bad log categories, resource URIs).
+ *
+ * Built twice: against the shipped binary through dlopen (run under valgrind), and
+ * linked with the FMU's sources compiled with AddressSanitizer/UBSan (-DDIRECT_LINK).
+ * Exit status 0 only if every call returned what it should; the tools add their own
+ * verdict on memory errors and leaks.
+ *
+ * Usage: memcheck_driver [path/to/Drillstring.so] [steps_scale]
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#ifndef DIRECT_LINK
+#include <dlfcn.h>
+#endif
+
+#include "fmi2Functions.h"
+#include "variables.h"
+
+typedef struct {
+    fmi2InstantiateTYPE *Instantiate;
+    fmi2FreeInstanceTYPE *FreeInstance;
+    fmi2SetDebugLoggingTYPE *SetDebugLogging;
+    fmi2SetupExperimentTYPE *SetupExperiment;
+    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
+    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
+    fmi2TerminateTYPE *Terminate;
+    fmi2ResetTYPE *Reset;
+    fmi2GetRealTYPE *GetReal;
+    fmi2GetIntegerTYPE *GetInteger;
+    fmi2GetBooleanTYPE *GetBoolean;
+    fmi2SetRealTYPE *SetReal;
+    fmi2SetIntegerTYPE *SetInteger;
+    fmi2GetFMUstateTYPE *GetFMUstate;
+    fmi2SetFMUstateTYPE *SetFMUstate;
+    fmi2FreeFMUstateTYPE *FreeFMUstate;
+    fmi2SerializedFMUstateSizeTYPE *SerializedFMUstateSize;
+    fmi2SerializeFMUstateTYPE *SerializeFMUstate;
+    fmi2DeSerializeFMUstateTYPE *DeSerializeFMUstate;
+    fmi2DoStepTYPE *DoStep;
+    fmi2GetRealStatusTYPE *GetRealStatus;
+    fmi2GetStatusTYPE *GetStatus;
+    fmi2CancelStepTYPE *CancelStep;
+} Fmi;
+
+typedef struct {
+    long messages, errors, warnings;
+    char last_error[1024];
+} Env;
+
+static long failures = 0;
+
+#define CHECK(cond, ...)                                                                  \
+    do {                                                                                  \
+        if (!(cond)) {                                                                    \
+            failures++;                                                                   \
+            fprintf(stderr, "memcheck_driver:%d: check failed: %s: ", __LINE__, #cond);   \
+            fprintf(stderr, __VA_ARGS__);                                                 \
+            fprintf(stderr, "\n");                                                        \
+        }                                                                                 \
+    } while (0)
+
+/* An importer's logger: formats the message as FMI Library does. */
+static void logger(fmi2ComponentEnvironment environment, fmi2String name, fmi2Status status, fmi2String category,
+                   fmi2String message, ...)
+{
+    Env *env = (Env *)environment;
+    char text[1024];
+    va_list args;
+    va_start(args, message);
+    vsnprintf(text, sizeof text, message, args);
+    va_end(args);
+    (void)name;
+    (void)category;
+    env->messages++;
+    if (status == fmi2Error) {
+        env->errors++;
+        memcpy(env->last_error, text, sizeof text);
+    }
+    if (status == fmi2Warning) env->warnings++;
+}
+
+static void *load(Fmi *f, const char *path)
+{
+#ifdef DIRECT_LINK
+    (void)path;
+#define BIND(name) f->name = fmi2##name
+#else
+    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) {
+        fprintf(stderr, "memcheck_driver: %s\n", dlerror());
+        exit(2);
+    }
+#define BIND(name)                                                                          \
+    do {                                                                                    \
+        *(void **)(&f->name) = dlsym(lib, "fmi2" #name);                                    \
+        if (!f->name) {                                                                     \
+            fprintf(stderr, "memcheck_driver: %s exports no fmi2" #name "\n", path);         \
+            exit(2);                                                                        \
+        }                                                                                   \
+    } while (0)
+#endif
+    BIND(Instantiate);
+    BIND(FreeInstance);
+    BIND(SetDebugLogging);
+    BIND(SetupExperiment);
+    BIND(EnterInitializationMode);
+    BIND(ExitInitializationMode);
+    BIND(Terminate);
+    BIND(Reset);
+    BIND(GetReal);
+    BIND(GetInteger);
+    BIND(GetBoolean);
+    BIND(SetReal);
+    BIND(SetInteger);
+    BIND(GetFMUstate);
+    BIND(SetFMUstate);
+    BIND(FreeFMUstate);
+    BIND(SerializedFMUstateSize);
+    BIND(SerializeFMUstate);
+    BIND(DeSerializeFMUstate);
+    BIND(DoStep);
+    BIND(GetRealStatus);
+    BIND(GetStatus);
+    BIND(CancelStep);
+#ifdef DIRECT_LINK
+    return NULL;
+#else
+    return lib;
+#endif
+}
+
+static Fmi fmi;
+static fmi2CallbackFunctions callbacks;
+
+static fmi2Component make(Env *env, const char *name, fmi2Boolean logging)
+{
+    fmi2Component c;
+    memset(env, 0, sizeof *env);
+    callbacks.logger = logger;
+    callbacks.allocateMemory = calloc;
+    callbacks.freeMemory = free;
+    callbacks.stepFinished = NULL;
+    callbacks.componentEnvironment = env;
+    c = fmi.Instantiate(name, fmi2CoSimulation, MODEL_GUID, "file:///tmp/memcheck%20resources/", &callbacks,
+                        fmi2False, logging);
+    CHECK(c != NULL, "fmi2Instantiate returned NULL");
+    /* every category, logCalls included: exercises the message formatting on every call */
+    if (c && logging) CHECK(fmi.SetDebugLogging(c, fmi2True, 0, NULL) == fmi2OK, "SetDebugLogging");
+    return c;
+}
+
+/* set one variable by value reference, through the setter of its type */
+static fmi2Status set(fmi2Component c, int vr, double value)
+{
+    int i = variable_index((unsigned int)vr);
+    fmi2ValueReference ref = (fmi2ValueReference)vr;
+    if (i >= 0 && (VARIABLES[i].type == TYPE_INTEGER || VARIABLES[i].type == TYPE_ENUMERATION)) {
+        fmi2Integer k = (fmi2Integer)value;
+        return fmi.SetInteger(c, &ref, 1, &k);
+    }
+    return fmi.SetReal(c, &ref, 1, &value);
+}
+
+static double get(fmi2Component c, int vr)
+{
+    fmi2ValueReference ref = (fmi2ValueReference)vr;
+    fmi2Real x = NAN;
+    CHECK(fmi.GetReal(c, &ref, 1, &x) == fmi2OK, "GetReal(%d)", vr);
+    return x;
+}
+
+typedef struct {
+    int vr;
+    double value;
+} Setting;
+
+typedef struct {
+    const char *label;
+    Setting settings[4];
+    int expect_stick_slip;
+} Case;
+
+/* Stick-slip cases applied to every model; a model ignores what it does not use. */
+static const Case CASES[] = {
+    {"speed mode, Karnopp bit", {{0, 0}}, 1},
+    {"torque mode with collar",
+     {{VR_drive_mode, DriveMode_torque}, {VR_collar_length, 200.0}, {VR_drive_torque, 11000.0}, {0, 0}},
+     0},
+    {"steady start", {{VR_initial_state, InitialState_steady}, {0, 0}}, 0},
+    {"tanh-rational bit", {{VR_friction_law, FrictionLaw_tanh_rational}, {0, 0}}, 0},
+};
+
+static int initialize(fmi2Component c, int model, const Case *k, Env *env)
+{
+    int i;
+    CHECK(fmi.SetupExperiment(c, fmi2True, 1e-6, 0.0, fmi2False, 0.0) == fmi2OK, "SetupExperiment");
+    CHECK(set(c, VR_model, model) == fmi2OK, "set model");
+    for (i = 0; k && i < 4 && k->settings[i].vr; i++)
+        CHECK(set(c, k->settings[i].vr, k->settings[i].value) == fmi2OK, "set %d", k->settings[i].vr);
+    CHECK(fmi.EnterInitializationMode(c) == fmi2OK, "EnterInitializationMode");
+    if (fmi.ExitInitializationMode(c) != fmi2OK) {
+        CHECK(strstr(env->last_error, "not available") != NULL, "ExitInitializationMode: %s", env->last_error);
+        return 1;
+    }
+    return 0;
+}
+
+/* Steps from t0 to t1 with controller-like inputs; returns the number of stick/slip
+ * changes and records bit_speed after every step into trace (if given). */
+static int run(fmi2Component c, double t0, double t1, double h, double *trace)
+{
+    fmi2ValueReference outs[4] = {VR_bit_speed, VR_surface_torque, VR_tob, VR_twist};
+    fmi2ValueReference stuck_vr = VR_stuck, in[2] = {VR_drive_speed, VR_wob_setpoint};
+    fmi2Real y[4], u[2];
+    fmi2Boolean stuck = fmi2False, was = fmi2False;
+    long n = lround((t1 - t0) / h), k;
+    int changes = 0;
+    for (k = 0; k < n; k++) {
+        double t = t0 + k * h;
+        u[0] = 6.0 + 0.5 * sin(0.7 * t);
+        u[1] = 97347.0 * (1 + 0.05 * sin(1.3 * t));
+        if (fmi.SetReal(c, in, 2, u) != fmi2OK || fmi.DoStep(c, t, h, fmi2True) != fmi2OK) {
+            CHECK(0, "step at t = %g failed", t);
+            return changes;
+        }
+        CHECK(fmi.GetReal(c, outs, 4, y) == fmi2OK, "GetReal outputs");
+        CHECK(fmi.GetBoolean(c, &stuck_vr, 1, &stuck) == fmi2OK, "GetBoolean stuck");
+        if (k > 0 && stuck != was) changes++;
+        was = stuck;
+        if (trace) trace[k] = y[0];
+        if (k % 250 == 0) get(c, VR_string_energy);
+    }
+    return changes;
+}
+
+static unsigned char *serialize(fmi2Component c, fmi2FMUstate s, size_t *size)
+{
+    unsigned char *bytes;
+    CHECK(fmi.SerializedFMUstateSize(c, s, size) == fmi2OK, "SerializedFMUstateSize");
+    bytes = (unsigned char *)malloc(*size);
+    CHECK(fmi.SerializeFMUstate(c, s, (fmi2Byte *)bytes, *size) == fmi2OK, "SerializeFMUstate");
+    return bytes;
+}
+
+static void stick_slip_case(int model, const char *model_name, const Case *k, double scale)
+{
+    Env env, env2;
+    fmi2Component a = make(&env, "memcheck a", fmi2True), b;
+    fmi2FMUstate state = NULL, copy = NULL;
+    double t_save = 10.0 * scale, span = 3.0 * scale, h = 1e-3;
+    long n = lround(span / h);
+    double *first = (double *)calloc((size_t)n, sizeof(double));
+    double *again = (double *)calloc((size_t)n, sizeof(double));
+    double *other = (double *)calloc((size_t)n, sizeof(double));
+    unsigned char *bytes;
+    size_t size = 0;
+    int changes;
+    if (!a) return;
+    if (initialize(a, model, k, &env)) {
+        CHECK(0, "%s/%s: initialization failed: %s", model_name, k->label, env.last_error);
+        fmi.FreeInstance(a);
+        free(first), free(again), free(other);
+        return;
+    }
+    CHECK(get(a, VR_torsional_frequency_1) > 0, "torsional_frequency_1");
+    changes = run(a, 0.0, t_save, h, NULL);
+    CHECK(fmi.GetFMUstate(a, &state) == fmi2OK, "GetFMUstate");
+    CHECK(fmi.GetFMUstate(a, &state) == fmi2OK, "GetFMUstate into an existing state");
+    bytes = serialize(a, state, &size);
+    changes += run(a, t_save, t_save + span, h, first);
+    CHECK(fmi.SetFMUstate(a, state) == fmi2OK, "SetFMUstate");
+    run(a, t_save, t_save + span, h, again);
+    CHECK(memcmp(first, again, (size_t)n * sizeof(double)) == 0, "%s/%s: replay differs", model_name, k->label);
+
+    /* the serialized bytes in a second instance of the same configuration */
+    b = make(&env2, "memcheck b", fmi2False);
+    if (b) {
+        initialize(b, model, k, &env2);
+        CHECK(fmi.DeSerializeFMUstate(b, (const fmi2Byte *)bytes, size, &copy) == fmi2OK, "DeSerializeFMUstate");
+        CHECK(fmi.SetFMUstate(b, copy) == fmi2OK, "SetFMUstate in b");
+        CHECK(fmi.FreeFMUstate(b, &copy) == fmi2OK && copy == NULL, "FreeFMUstate in b");
+        run(b, t_save, t_save + span, h, other);
+        CHECK(memcmp(first, other, (size_t)n * sizeof(double)) == 0, "%s/%s: replay in b differs", model_name,
+              k->label);
+        CHECK(fmi.Terminate(b) == fmi2OK, "Terminate b");
+        fmi.FreeInstance(b); /* Terminated */
+    }
+    CHECK(fmi.FreeFMUstate(a, &state) == fmi2OK, "FreeFMUstate");
+
+    /* terminate, reset, a short second life, free in StepComplete */
+    CHECK(fmi.Terminate(a) == fmi2OK, "Terminate");
+    CHECK(fmi.Reset(a) == fmi2OK, "Reset");
+    initialize(a, model, k, &env);
+    run(a, 0.0, 0.5 * scale, h, NULL);
+    printf("  model %s, %s: %d stick/slip changes in %g s, state of %zu bytes, replays identical\n", model_name,
+           k->label, changes, t_save + span, size);
+    if (k->expect_stick_slip) CHECK(changes >= 2, "%s/%s: no stick-slip (%d changes)", model_name, k->label, changes);
+    CHECK(env.errors == 0, "%s/%s: %ld errors, last: %s", model_name, k->label, env.errors, env.last_error);
+    fmi.FreeInstance(a);
+    free(bytes);
+    free(first), free(again), free(other);
+}
+
+/* The error paths, each ending in fmi2FreeInstance in the state it left. */
+static void error_paths(int model)
+{
+    Env env;
+    fmi2Component c;
+    fmi2FMUstate state = NULL, bad = NULL;
+    unsigned char *bytes;
+    size_t size = 0;
+    fmi2String unknown[1] = {"logEverything"};
+    fmi2Status st;
+    static const char *states[] = {"Instantiated", "InitializationMode", "StepComplete", "Terminated"};
+    int i;
+
+    /* free in every state reached by ordinary calls */
+    for (i = 0; i < 4; i++) {
+        c = make(&env, "memcheck free", fmi2True);
+        if (!c) continue;
+        if (i >= 1) {
+            fmi.SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+            set(c, VR_model, model);
+            fmi.EnterInitializationMode(c);
+            get(c, VR_torsional_frequency_1); /* builds the model in InitializationMode */
+        }
+        if (i >= 2) {
+            fmi.ExitInitializationMode(c);
+            run(c, 0.0, 0.01, 1e-3, NULL);
+        }
+        if (i >= 3) fmi.Terminate(c);
+        CHECK(fmi.CancelStep(c) == fmi2Error && strstr(env.last_error, states[i]), "CancelStep in %s", states[i]);
+        fmi.FreeInstance(c);
+    }
+
+    /* bad parameter: Error after ExitInitializationMode, then free */
+    c = make(&env, "memcheck bad parameter", fmi2True);
+    if (c) {
+        set(c, VR_model, model);
+        set(c, VR_pipe_id, 0.2);
+        fmi.EnterInitializationMode(c);
+        CHECK(fmi.ExitInitializationMode(c) == fmi2Error, "bad pipe_id accepted");
+        CHECK(fmi.DoStep(c, 0.0, 1e-3, fmi2True) == fmi2Error, "DoStep in Error");
+        CHECK(fmi.GetFMUstate(c, &state) == fmi2OK, "GetFMUstate in Error");
+        CHECK(fmi.FreeFMUstate(c, &state) == fmi2OK, "FreeFMUstate in Error");
+        fmi.FreeInstance(c);
+    }
+
+    /* a CVODE failure (the friction torque overflows), reset, run again */
+    c = make(&env, "memcheck cvode failure", fmi2True);
+    if (c) {
+        double t = 0;
+        set(c, VR_model, model);
+        set(c, VR_friction_law, FrictionLaw_tanh_rational);
+        set(c, VR_wob_setpoint, 1e308);
+        fmi.EnterInitializationMode(c);
+        fmi.ExitInitializationMode(c);
+        for (st = fmi2OK; st == fmi2OK && t < 2.0; t += 1e-3) st = fmi.DoStep(c, t, 1e-3, fmi2True);
+        CHECK(st == fmi2Error, "no CVODE failure");
+        CHECK(fmi.Reset(c) == fmi2OK, "Reset after failure");
+        initialize(c, model, NULL, &env);
+        run(c, 0.0, 0.2, 1e-3, NULL);
+        fmi.FreeInstance(c);
+    }
+
+    /* corrupt and truncated state bytes, unknown log category, illegal calls */
+    c = make(&env, "memcheck bad state", fmi2True);
+    if (c) {
+        initialize(c, model, NULL, &env);
+        run(c, 0.0, 0.05, 1e-3, NULL);
+        fmi.GetFMUstate(c, &state);
+        bytes = serialize(c, state, &size);
+        CHECK(fmi.DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size / 2, &bad) == fmi2OK, "truncated header");
+        CHECK(fmi.SetFMUstate(c, bad) == fmi2Error, "truncated state accepted");
+        fmi.FreeFMUstate(c, &bad);
+        memset(bytes, 0x5a, 16);
+        CHECK(fmi.DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, &bad) == fmi2Error, "corrupt bytes");
+        CHECK(fmi.SetDebugLogging(c, fmi2True, 1, unknown) == fmi2Error, "unknown category");
+        CHECK(fmi.EnterInitializationMode(c) == fmi2Error, "EnterInitializationMode in StepComplete");
+        CHECK(fmi.DoStep(c, 0.05, 1e-3, fmi2True) == fmi2OK, "DoStep after rejected calls");
+        fmi.FreeFMUstate(c, &state);
+        free(bytes);
+        fmi.FreeInstance(c);
+    }
+
+    /* instantiation refused: nothing to free */
+    memset(&env, 0, sizeof env);
+    callbacks.componentEnvironment = &env;
+    CHECK(fmi.Instantiate("x", fmi2CoSimulation, "{not-the-guid}", NULL, &callbacks, fmi2False, fmi2True) == NULL,
+          "wrong GUID accepted");
+    CHECK(fmi.Instantiate("x", fmi2ModelExchange, MODEL_GUID, NULL, &callbacks, fmi2False, fmi2True) == NULL,
+          "ModelExchange accepted");
+    c = fmi.Instantiate("x", fmi2CoSimulation, MODEL_GUID, "http://example.org/x%20y", &callbacks, fmi2False,
+                        fmi2False);
+    CHECK(c != NULL && env.warnings == 1, "non-file URI");
+    fmi.FreeInstance(c);
+    fmi.FreeInstance(NULL);
+}
+
+int main(int argc, char **argv)
+{
+    const char *path = argc > 1 ? argv[1] : "Drillstring.so";
+    double scale = argc > 2 ? atof(argv[2]) : 1.0;
+    void *lib = load(&fmi, path);
+    int value, models = 0;
+    size_t i;
+    for (value = 0; value < 64; value++) {
+        const char *name = enumeration_item("ModelKind", value);
+        Env env;
+        fmi2Component probe;
+        int absent;
+        if (!name) continue;
+        probe = make(&env, "probe", fmi2False);
+        absent = probe ? initialize(probe, value, NULL, &env) : 1;
+        if (probe) fmi.FreeInstance(probe);
+        if (absent) {
+            printf("model %s (%d): not in this FMU, skipped\n", name, value);
+            continue;
+        }
+        models++;
+        printf("model %s (%d):\n", name, value);
+        for (i = 0; i < sizeof CASES / sizeof CASES[0]; i++) stick_slip_case(value, name, &CASES[i], scale);
+        error_paths(value);
+    }
+#ifndef DIRECT_LINK
+    dlclose(lib);
+#else
+    (void)lib;
+#endif
+    printf("memcheck_driver: %d models run, %ld failed checks\n", models, failures);
+    return failures ? 1 : 0;
+}
