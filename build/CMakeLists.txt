@@ -15,8 +15,9 @@ set(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/..")
 
 # SUNDIALS from Debian's libsundials-dev: the static (PIC) archives, so the FMU
 # carries its solver and needs nothing beyond the C runtime.
-foreach(lib cvode nvecserial sunlinsoldense sunlinsolband sunmatrixdense sunmatrixband sunnonlinsolnewton
-            sunnonlinsolfixedpoint)
+set(SUNDIALS_COMPONENTS cvode nvecserial sunlinsoldense sunlinsolband sunmatrixdense sunmatrixband
+                        sunnonlinsolnewton sunnonlinsolfixedpoint)
+foreach(lib ${SUNDIALS_COMPONENTS})
   find_library(SUNDIALS_${lib} NAMES libsundials_${lib}.a REQUIRED)
   list(APPEND SUNDIALS_STATIC "${SUNDIALS_${lib}}")
 endforeach()
@@ -49,8 +50,16 @@ function(add_fmu NAME TABLE_DIR)
                         -static-libgcc -Wl,--exclude-libs,ALL -Wl,--no-undefined)
   set_target_properties(${NAME} PROPERTIES PREFIX "" OUTPUT_NAME "${NAME}"
                         LIBRARY_OUTPUT_DIRECTORY "${TREE}/binaries/linux64")
+  # the source FMU: sources/ with the C files, the project headers they include,
+  # buildDescription.xml and a CMakeLists.txt for users (build/source_fmu.py)
+  string(REPLACE ";" " " SUNDIALS_WORDS "${SUNDIALS_COMPONENTS}")
   add_custom_command(TARGET ${NAME} POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -E copy "${GEN}/modelDescription.xml" "${TREE}/modelDescription.xml")
+    COMMAND ${CMAKE_COMMAND} -E copy "${GEN}/modelDescription.xml" "${TREE}/modelDescription.xml"
+    COMMAND Python3::Interpreter "${ROOT}/build/source_fmu.py" --name ${NAME} --root "${ROOT}" --generated "${GEN}"
+            --out "${TREE}/sources" --libraries "${SUNDIALS_WORDS}" ${FMI_LAYER_SOURCES} ${ARGN} "${GEN}/variables.c"
+    VERBATIM)
+  set_target_properties(${NAME} PROPERTIES LINK_DEPENDS
+                        "${ROOT}/build/source_fmu.py;${ROOT}/build/source-fmu/CMakeLists.txt")
 endfunction()
 
 file(GLOB_RECURSE DRILLSTRING_SOURCES "${ROOT}/fmu-src/models/*.c" "${ROOT}/fmu-src/bitlaws/*.c")
