@@ -6,7 +6,7 @@ BUILD ?= _build
 FMU ?= dist/Drillstring.fmu
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind
 
-.PHONY: all setup system-packages fmu demo test bench clean check-memory
+.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck
 
 all: fmu
 
@@ -57,6 +57,11 @@ check-memory: fmu
 	ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  $(MEMCHECK_BUILD)/memcheck_Drillstring_asan
 	@echo "check-memory: valgrind and ASan/UBSan found no errors and no leaks"
+
+# FMI cross-check package (modelica/fmi-cross-check layout), one stick-slip case per
+# model of build/crosscheck/cases.json: <M>.fmu, <M>_in.csv, <M>_ref.csv, <M>_ref.opt
+crosscheck: fmu
+	$(PY) build/crosscheck/crosscheck.py $(FMU) out/crosscheck
 
 bench: fmu
 	$(PY) bench/run_bench.py

@@ -109,12 +109,49 @@ static fmi2Status fail(Instance *inst, FmiState new_state)
     return fmi2Error;
 }
 
-static void set_start_values(Instance *inst)
+static void set_start_values(Instance *inst) { memcpy(inst->values, inst->starts, sizeof inst->values); }
+
+/* Start values from resources/start_values.csv, if the FMU has one: lines
+ * "name,value" (a header "name,value", blank lines and '#' comments allowed) for
+ * parameters and inputs.  This is how one binary ships as packages with other
+ * defaults (e.g. one per model for the cross-check); the package's
+ * modelDescription.xml states the same start values. */
+static int read_start_values(Instance *inst)
 {
-    int i;
-    memset(inst->values, 0, sizeof inst->values);
-    for (i = 0; i < VARIABLE_COUNT; i++)
-        inst->values[VARIABLES[i].vr] = VARIABLES[i].start;
+    char path[4096], line[512];
+    FILE *f;
+    int number = 0, bad = 0;
+    if (!inst->resource_dir) return 0;
+    if (snprintf(path, sizeof path, "%s/start_values.csv", inst->resource_dir) >= (int)sizeof path) return 0;
+    f = fopen(path, "r");
+    if (!f) return 0; /* no start values in this package */
+    while (!bad && fgets(line, sizeof line, f)) {
+        char *comma, *end, *name = line;
+        double value;
+        int i;
+        number++;
+        line[strcspn(line, "\r\n")] = 0;
+        while (*name == ' ') name++;
+        if (*name == 0 || *name == '#' || (number == 1 && strcmp(name, "name,value") == 0)) continue;
+        comma = strchr(name, ',');
+        if (comma) *comma = 0;
+        for (i = 0; i < VARIABLE_COUNT && strcmp(VARIABLES[i].name, name) != 0; i++) {
+        }
+        value = comma ? strtod(comma + 1, &end) : 0.0;
+        if (i == VARIABLE_COUNT || !comma || end == comma + 1 || *end != 0 || !isfinite(value) ||
+            (VARIABLES[i].causality != CAUSALITY_PARAMETER && VARIABLES[i].causality != CAUSALITY_INPUT)) {
+            instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                         "fmi2Instantiate: %s line %d: expected \"name,value\" with the name of a parameter or input "
+                         "and a finite number",
+                         path, number);
+            bad = 1;
+        } else {
+            inst->starts[VARIABLES[i].vr] = value;
+            LOG_CALL(inst, "fmi2Instantiate: start value %s = %.17g from %s", name, value, path);
+        }
+    }
+    fclose(f);
+    return bad;
 }
 
 static void free_model(Instance *inst)
@@ -281,6 +318,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2Boolean visible, fmi2Boolean loggingOn)
 {
     Instance *inst;
+    int i;
     fmi2CallbackLogger logger = functions ? functions->logger : NULL;
     void *env = functions ? functions->componentEnvironment : NULL;
 
@@ -312,11 +350,16 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->log_categories = ALL_CATEGORIES; /* no fmi2SetDebugLogging can precede this call: log it */
     inst->state = STATE_INSTANTIATED;
     inst->resource_dir = resource_path(fmuResourceLocation);
-    set_start_values(inst);
+    for (i = 0; i < VARIABLE_COUNT; i++) inst->starts[VARIABLES[i].vr] = VARIABLES[i].start;
     LOG_CALL(inst, "fmi2Instantiate(instanceName = \"%s\", fmuResourceLocation = \"%s\", visible = %d, "
              "loggingOn = %d): resources at \"%s\"",
              instanceName, fmuResourceLocation ? fmuResourceLocation : "(null)", (int)visible, (int)loggingOn,
              inst->resource_dir ? inst->resource_dir : "(none)");
+    if (read_start_values(inst)) {
+        fmi2FreeInstance(inst);
+        return NULL;
+    }
+    set_start_values(inst);
     inst->log_categories = loggingOn ? DEFAULT_CATEGORIES : 0u;
     if (fmuResourceLocation && !inst->resource_dir)
         instance_log(inst, fmi2Warning, LOG_STATUS_WARNING,

@@ -69,6 +69,7 @@ struct Instance {
     double time;            /* the FMU's clock: the last communication point */
     double start_time;
     double values[VR_MAX];  /* every variable, indexed by value reference */
+    double starts[VR_MAX];  /* start values: the table's, then resources/start_values.csv */
     int inputs_changed;     /* an input or tunable parameter changed since the last step */
     double tolerance;       /* the importer's relative tolerance (fmi2SetupExperiment), 0 = none */
 

@@ -67,3 +67,67 @@ def test_fmpy_resource_uri_of_the_unzipped_fmu_decodes_to_its_directory():
     with Drillstring() as ds:
         decoded = [RESOURCES.search(m).group(1) for s, c, m in ds.messages if RESOURCES.search(m)]
         assert decoded == [str(Path(ds.dir, "resources"))]
+
+
+# ---- resources/start_values.csv: packages of one binary with other defaults ----
+
+def package_with(tmp_path, text):
+    """An unzipped copy of the FMU with resources/start_values.csv = text."""
+    import shutil
+    _, unzipped = unzipped_fmu()
+    copy = tmp_path / "fmu"
+    shutil.copytree(unzipped, copy)
+    (copy / "resources").mkdir(exist_ok=True)
+    (copy / "resources" / "start_values.csv").write_text(text)
+    return copy
+
+
+def instantiate_dir(directory):
+    md, _ = unzipped_fmu()
+    received = []
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=str(directory), modelIdentifier="Drillstring", instanceName="s")
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(lambda e, n, s, c, m: received.append((s, c.decode(), m.decode())))
+    return slave, callbacks, received
+
+
+def test_start_values_from_resources_are_the_defaults_also_after_reset(tmp_path):
+    directory = package_with(tmp_path, "name,value\n# string A\npipe_length,1500\n\ndrive_speed,4.0\nmodel,1\n")
+    slave, callbacks, received = instantiate_dir(directory)
+    slave.instantiate(callbacks=callbacks, loggingOn=True)
+    try:
+        vr = {v.name: v.valueReference for v in unzipped_fmu()[0].modelVariables}
+        for _ in range(2):  # a fresh instance, then after fmi2Reset
+            slave.setupExperiment(startTime=0.0)
+            slave.enterInitializationMode()
+            slave.exitInitializationMode()
+            assert slave.getReal([vr["pipe_length"], vr["drive_speed"]]) == [1500.0, 4.0]
+            w1 = slave.getReal([vr["torsional_frequency_1"]])[0]
+            slave.doStep(0.0, 1e-3)
+            slave.reset()
+    finally:
+        slave.freeInstance()
+    with Drillstring() as default, Drillstring(pipe_length=1500.0) as shorter:
+        w1_default, w1_set = default.get("torsional_frequency_1"), shorter.get("torsional_frequency_1")
+    # the package's start value acts as a value set by the importer
+    assert w1 == w1_set and w1 > w1_default
+    assert any("start value pipe_length = 1500 from" in m for s, c, m in received)
+
+
+@pytest.mark.parametrize("text, line", [
+    ("name,value\nno_such_variable,1\n", 2),
+    ("pipe_length,1500\nbit_speed,3\n", 2),   # an output has no start value to set
+    ("pipe_length\n", 1),
+    ("pipe_length,15x0\n", 1),
+    ("pipe_length,nan\n", 1),
+])
+def test_a_bad_start_values_file_refuses_instantiation_naming_the_line(tmp_path, text, line):
+    directory = package_with(tmp_path, text)
+    slave, callbacks, received = instantiate_dir(directory)
+    slave.dll.fmi2Instantiate.restype = ctypes.c_void_p
+    uri = (Path(directory) / "resources").as_uri().encode()
+    md, _ = unzipped_fmu()
+    component = slave.dll.fmi2Instantiate(b"s", 1, md.guid.encode(), uri, ctypes.byref(callbacks), 0, 0)
+    assert not component
+    errors = [m for s, c, m in received if c == "logStatusError"]
+    assert len(errors) == 1 and f"start_values.csv line {line}: expected" in errors[0], errors

@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #ifndef DIRECT_LINK
 #include <dlfcn.h>
 #endif
@@ -309,6 +310,40 @@ static void stick_slip_case(int model, const char *model_name, const Case *k, do
     free(first), free(again), free(other);
 }
 
+/* resources/start_values.csv: read at instantiation (file I/O on every path) */
+static void start_values_from_resources(int model)
+{
+    char dir[] = "/tmp/memcheck_resources_XXXXXX", file[128], uri[160];
+    const char *texts[2] = {"name,value\npipe_length,1500\n", "name,value\nbit_speed,1\n"};
+    Env env;
+    int i;
+    FILE *f;
+    fmi2Component c;
+    if (!mkdtemp(dir)) return;
+    snprintf(file, sizeof file, "%s/start_values.csv", dir);
+    snprintf(uri, sizeof uri, "file://%s", dir);
+    for (i = 0; i < 2; i++) {
+        f = fopen(file, "w");
+        if (!f) break;
+        fputs(texts[i], f);
+        fclose(f);
+        memset(&env, 0, sizeof env);
+        callbacks.componentEnvironment = &env;
+        c = fmi.Instantiate("memcheck starts", fmi2CoSimulation, MODEL_GUID, uri, &callbacks, fmi2False, fmi2True);
+        if (i == 1) {
+            CHECK(c == NULL && env.errors == 1, "bad start_values.csv accepted");
+            continue;
+        }
+        CHECK(c != NULL, "start_values.csv refused: %s", env.last_error);
+        if (!c) continue;
+        initialize(c, model, NULL, &env);
+        CHECK(get(c, VR_pipe_length) == 1500.0, "pipe_length from resources");
+        fmi.FreeInstance(c);
+    }
+    remove(file);
+    rmdir(dir);
+}
+
 /* The error paths, each ending in fmi2FreeInstance in the state it left. */
 static void error_paths(int model)
 {
@@ -403,6 +438,7 @@ static void error_paths(int model)
     CHECK(c != NULL && env.warnings == 1, "non-file URI");
     fmi.FreeInstance(c);
     fmi.FreeInstance(NULL);
+    start_values_from_resources(model);
 }
 
 int main(int argc, char **argv)
