@@ -4,9 +4,10 @@ VENV := .venv
 PY := $(VENV)/bin/python
 BUILD ?= _build
 FMU ?= dist/Drillstring.fmu
-DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind
+# maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j)
+DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless
 
-.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck
+.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck importers
 
 all: fmu
 
@@ -57,6 +58,12 @@ check-memory: fmu
 	ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  $(MEMCHECK_BUILD)/memcheck_Drillstring_asan
 	@echo "check-memory: valgrind and ASan/UBSan found no errors and no leaks"
+
+# Importers written by others, for tests/test_importers_*.py: libcosimpy is pinned in
+# requirements.txt (installed by setup); FMI4j (Maven Central) runs in a small Java
+# stepper built here.  The FMI4j test builds it itself when it is missing or stale.
+importers: setup
+	mvn -q -B -f tests/importers/fmi4j/pom.xml package dependency:build-classpath
 
 # FMI cross-check package (modelica/fmi-cross-check layout), one stick-slip case per
 # model of build/crosscheck/cases.json: <M>.fmu, <M>_in.csv, <M>_ref.csv, <M>_ref.opt
