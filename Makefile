@@ -4,10 +4,10 @@ VENV := .venv
 PY := $(VENV)/bin/python
 BUILD ?= _build
 FMU ?= dist/Drillstring.fmu
-# maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j)
-DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless
+# maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j); clang: make fuzz (libFuzzer)
+DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless clang
 
-.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck importers
+.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck importers fuzz
 
 all: fmu
 
@@ -64,6 +64,22 @@ check-memory: fmu
 # stepper built here.  The FMI4j test builds it itself when it is missing or stale.
 importers: setup
 	mvn -q -B -f tests/importers/fmi4j/pom.xml package dependency:build-classpath
+
+# libFuzzer (tests/fuzz/fuzz_fmi.c): random programs of FMI calls, parameters and inputs
+# against the sources under ASan + UBSan, for FUZZ_SECONDS; first the inputs of
+# earlier findings (tests/fuzz/regressions).  A crash, sanitizer report, leak or hang
+# (-timeout) fails the target and leaves the input in $(BUILD)/fuzz/.
+FUZZ_SECONDS ?= 60
+FUZZ_BUILD := $(BUILD)/fuzz
+fuzz: setup
+	cmake -S build -B $(FUZZ_BUILD) -DFUZZ=ON -DCMAKE_C_COMPILER=clang -DFMI_HEADERS=$(FMI_HEADERS) \
+	  -DFMU_DIR=$(CURDIR)/$(FUZZ_BUILD)/fmu -DPython3_EXECUTABLE=$(CURDIR)/$(PY) \
+	  -DCMAKE_BUILD_TYPE=Release > $(BUILD)/fuzz.log || (cat $(BUILD)/fuzz.log; exit 1)
+	cmake --build $(FUZZ_BUILD) -j2 --target fuzz_Drillstring
+	$(FUZZ_BUILD)/fuzz_Drillstring tests/fuzz/regressions/*
+	mkdir -p $(FUZZ_BUILD)/corpus
+	$(FUZZ_BUILD)/fuzz_Drillstring -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=2048 \
+	  -artifact_prefix=$(CURDIR)/$(FUZZ_BUILD)/ -print_final_stats=1 $(FUZZ_BUILD)/corpus tests/fuzz/regressions
 
 # FMI cross-check package (modelica/fmi-cross-check layout), one stick-slip case per
 # model of build/crosscheck/cases.json: <M>.fmu, <M>_in.csv, <M>_ref.csv, <M>_ref.opt

@@ -94,3 +94,26 @@ endfunction()
 if(MEMCHECK)
   add_memcheck(Drillstring)
 endif()
+
+# add_fuzz(NAME): the libFuzzer harness of `make fuzz` (tests/fuzz/fuzz_fmi.c) linked
+# with the sources of the FMU NAME under ASan and UBSan.  Needs clang (configure
+# with -DCMAKE_C_COMPILER=clang).
+function(add_fuzz NAME)
+  set(GEN "${CMAKE_BINARY_DIR}/generated/${NAME}")
+  get_property(MODEL_SOURCES GLOBAL PROPERTY FMU_MODEL_SOURCES_${NAME})
+  set(SANITIZE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_executable(fuzz_${NAME} "${ROOT}/tests/fuzz/fuzz_fmi.c" ${FMI_LAYER_SOURCES} ${MODEL_SOURCES}
+                 "${GEN}/variables.c")
+  add_dependencies(fuzz_${NAME} ${NAME})
+  target_include_directories(fuzz_${NAME} PRIVATE "${ROOT}/fmu-src" "${GEN}" "${FMI_HEADERS}" "${SUNDIALS_INCLUDE}")
+  target_compile_options(fuzz_${NAME} PRIVATE -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter -g -O1
+                         ${SANITIZE})
+  target_compile_definitions(fuzz_${NAME} PRIVATE _POSIX_C_SOURCE=200809L)
+  target_link_options(fuzz_${NAME} PRIVATE ${SANITIZE})
+  target_link_libraries(fuzz_${NAME} PRIVATE -Wl,--start-group ${SUNDIALS_STATIC} -Wl,--end-group m)
+endfunction()
+
+option(FUZZ "also build the libFuzzer harness of `make fuzz` (needs clang)" OFF)
+if(FUZZ)
+  add_fuzz(Drillstring)
+endif()

@@ -212,6 +212,10 @@ static int build_model(Instance *inst, const char *fn)
     if (ops->create(inst, &inst->model)) {
         if (inst->model) ops->free(inst->model);
         inst->model = NULL;
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "%s: the %s model could not be set up with these parameters (too much memory needed, or see "
+                     "the messages before)",
+                     fn, ops->name);
         return 1;
     }
     inst->ops = ops;

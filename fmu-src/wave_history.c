@@ -53,8 +53,11 @@ static int push(WaveHistory *w, double t, double v)
 
 int wave_init(WaveHistory *w, double t_start, double dt, double keep, double v)
 {
-    long k, first = -(long)ceil(keep / dt) - 4;
+    long k, first;
     memset(w, 0, sizeof *w);
+    /* before the cast: a huge keep / dt would not fit a long (undefined behaviour) */
+    if (!(dt > 0) || !(keep >= 0) || !(keep / dt <= WAVE_MAX_SAMPLES)) return 1;
+    first = -(long)ceil(keep / dt) - 4;
     w->t0 = t_start;
     w->dt = dt;
     w->keep = keep + 4 * dt;

@@ -19,7 +19,12 @@ typedef struct {
     double keep;       /* how far back queries may reach [s] */
 } WaveHistory;
 
-/* Fill with the constant v for grid times from t_start - keep up to t_start. */
+/* Longest history: keep / dt samples at most (about 130 MB per million samples for the
+ * two waves of a line model); a model validates its parameters against it. */
+#define WAVE_MAX_SAMPLES 4e6
+
+/* Fill with the constant v for grid times from t_start - keep up to t_start.
+ * Fails (returns 1) when keep / dt exceeds WAVE_MAX_SAMPLES or is not a number. */
 int wave_init(WaveHistory *w, double t_start, double dt, double keep, double v);
 void wave_free(WaveHistory *w);
 
