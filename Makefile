@@ -7,7 +7,7 @@ FMU ?= dist/Drillstring.fmu
 # maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j); clang: make fuzz (libFuzzer)
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless clang
 
-.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck importers fuzz
+.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck importers fuzz soak
 
 all: fmu
 
@@ -64,6 +64,16 @@ check-memory: fmu
 # stepper built here.  The FMI4j test builds it itself when it is missing or stale.
 importers: setup
 	mvn -q -B -f tests/importers/fmi4j/pom.xml package dependency:build-classpath
+
+# Soak: one instance, SOAK_STEPS steps of 1 ms (default 10 million = 2.8 h simulated)
+# with changing inputs; resident memory must stay flat after the first 10 %.
+SOAK_STEPS ?= 10000000
+soak: fmu
+	cmake -S build -B $(MEMCHECK_BUILD) -DMEMCHECK=ON -DFMI_HEADERS=$(FMI_HEADERS) \
+	  -DFMU_DIR=$(CURDIR)/$(MEMCHECK_BUILD)/fmu -DPython3_EXECUTABLE=$(CURDIR)/$(PY) \
+	  -DCMAKE_BUILD_TYPE=Release > $(BUILD)/memcheck.log || (cat $(BUILD)/memcheck.log; exit 1)
+	cmake --build $(MEMCHECK_BUILD) -j2 --target memcheck_Drillstring
+	$(MEMCHECK_BUILD)/memcheck_Drillstring --soak $(SOAK_STEPS) $(BUILD)/fmu/binaries/linux64/Drillstring.so
 
 # libFuzzer (tests/fuzz/fuzz_fmi.c): random programs of FMI calls, parameters and inputs
 # against the sources under ASan + UBSan, for FUZZ_SECONDS; first the inputs of

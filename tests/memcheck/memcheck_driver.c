@@ -11,6 +11,9 @@
  * verdict on memory errors and leaks.
  *
  * Usage: memcheck_driver [path/to/Drillstring.so] [steps_scale]
+ *        memcheck_driver --soak STEPS [path/to/Drillstring.so]
+ * The soak (`make soak`) steps one instance STEPS times at 1 ms with changing
+ * inputs and checks that the resident memory stays flat after the first 10 %.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -441,11 +444,71 @@ static void error_paths(int model)
     start_values_from_resources(model);
 }
 
+/* resident set size [kB] (Linux) */
+static long rss_kb(void)
+{
+    long pages = 0, resident = 0;
+    FILE *f = fopen("/proc/self/statm", "r");
+    if (!f) return -1;
+    if (fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = -1;
+    fclose(f);
+    return resident < 0 ? -1 : resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+static int soak(long steps)
+{
+    Env env;
+    fmi2Component c = make(&env, "soak", fmi2False);
+    fmi2ValueReference in[2] = {VR_drive_speed, VR_wob_setpoint}, out[2] = {VR_bit_speed, VR_surface_torque};
+    fmi2Real u[2], y[2];
+    long k, rss_start = 0, rss_max = 0, changes = 0;
+    fmi2Boolean stuck = fmi2False, was = fmi2False;
+    fmi2ValueReference stuck_vr = VR_stuck;
+    double h = 1e-3;
+    if (!c || initialize(c, ModelKind_dlpm, NULL, &env)) return 1;
+    for (k = 0; k < steps; k++) {
+        double t = k * h;
+        /* a slow drive-speed program and WOB changes every 7 s: stick-slip and restarts */
+        u[0] = 6.0 + 0.5 * sin(2e-3 * t);
+        u[1] = 97347.0 * (1 + 0.05 * ((k / 7000) % 2));
+        if (fmi.SetReal(c, in, 2, u) != fmi2OK || fmi.DoStep(c, t, h, fmi2True) != fmi2OK) {
+            CHECK(0, "soak: step %ld at t = %.17g failed: %s", k, t, env.last_error);
+            break;
+        }
+        fmi.GetReal(c, out, 2, y);
+        fmi.GetBoolean(c, &stuck_vr, 1, &stuck);
+        changes += stuck != was;
+        was = stuck;
+        if (k == steps / 10) rss_start = rss_kb();
+        if (k > steps / 10 && k % 10000 == 0) {
+            long r = rss_kb();
+            if (r > rss_max) rss_max = r;
+        }
+        if ((k + 1) % (steps / 10 > 0 ? steps / 10 : 1) == 0)
+            printf("soak: %ld steps, t = %.0f s, rss %ld kB, %ld stick/slip changes, bit speed %.4f rad/s\n", k + 1,
+                   (k + 1) * h, rss_kb(), changes, y[0]);
+    }
+    fmi.FreeInstance(c);
+    printf("soak: rss after 10%% of the steps %ld kB, largest after that %ld kB\n", rss_start, rss_max);
+    /* flat: a leak of one pointer per step would add 80 MB over 10 million steps */
+    CHECK(rss_max <= rss_start + 2048, "memory grew from %ld kB to %ld kB", rss_start, rss_max);
+    CHECK(changes > 10, "soak: no stick-slip (%ld changes)", changes);
+    return failures ? 1 : 0;
+}
+
 int main(int argc, char **argv)
 {
-    const char *path = argc > 1 ? argv[1] : "Drillstring.so";
-    double scale = argc > 2 ? atof(argv[2]) : 1.0;
+    int soaking = argc > 1 && strcmp(argv[1], "--soak") == 0;
+    const char *path = soaking ? (argc > 3 ? argv[3] : "Drillstring.so") : argc > 1 ? argv[1] : "Drillstring.so";
+    double scale = !soaking && argc > 2 ? atof(argv[2]) : 1.0;
     void *lib = load(&fmi, path);
+    if (soaking) {
+        int rc = soak(atol(argv[2]));
+#ifndef DIRECT_LINK
+        dlclose(lib);
+#endif
+        return rc;
+    }
     int value, models = 0;
     size_t i;
     for (value = 0; value < 64; value++) {
