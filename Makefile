@@ -7,7 +7,7 @@ FMU ?= dist/Drillstring.fmu
 # maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j); clang: make fuzz (libFuzzer)
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless clang
 
-.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck importers fuzz soak
+.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck importers importers-slow fuzz soak
 
 all: fmu
 
@@ -90,6 +90,12 @@ fuzz: setup
 	mkdir -p $(FUZZ_BUILD)/corpus
 	$(FUZZ_BUILD)/fuzz_Drillstring -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=2048 \
 	  -artifact_prefix=$(CURDIR)/$(FUZZ_BUILD)/ -print_final_stats=1 $(FUZZ_BUILD)/corpus tests/fuzz/regressions
+
+# fmi-sim (crates.io, Rust) for the slow importer test tests/test_importers_fmisim.py:
+# built from source by cargo (15-30 min on 2 cores), into $(BUILD)/fmi-sim
+FMI_SIM_VERSION := 0.7.0
+importers-slow:
+	cargo install fmi-sim --version $(FMI_SIM_VERSION) --locked --root $(CURDIR)/$(BUILD)/fmi-sim
 
 # FMI cross-check package (modelica/fmi-cross-check layout), one stick-slip case per
 # model of build/crosscheck/cases.json: <M>.fmu, <M>_in.csv, <M>_ref.csv, <M>_ref.opt
