@@ -32,6 +32,7 @@ void solver_free(Solver *s);
 int solver_reinit(Solver *s, double t0, const double *y0);
 int solver_set_root_directions(Solver *s, int *directions);
 int solver_set_stop_time(Solver *s, double tstop);
+int solver_set_max_step(Solver *s, double hmax);
 
 /* One internal step (CV_ONE_STEP). Returns 0 ok (*root = 1 if it stopped at a root,
  * with y at *t_reached), non-zero on failure (logged with CVODE's flag name). */

@@ -156,6 +156,11 @@ int solver_set_stop_time(Solver *s, double tstop)
     return check(s, CVodeSetStopTime(s->cvode, tstop), "CVodeSetStopTime");
 }
 
+int solver_set_max_step(Solver *s, double hmax)
+{
+    return check(s, CVodeSetMaxStep(s->cvode, hmax), "CVodeSetMaxStep");
+}
+
 int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *root)
 {
     realtype t = 0;

@@ -206,3 +206,16 @@ def test_results_do_not_depend_on_karnopp_band():
     indices = np.array(indices)
     np.testing.assert_allclose(indices[:, 0], indices[1, 0], rtol=0.01)
     np.testing.assert_allclose(indices[:, 1], indices[1, 1], rtol=0.01)
+
+
+@pytest.mark.parametrize("collar_length", [0.0, 200.0])
+def test_stuck_bit_never_carries_more_than_static_friction(collar_length):
+    """Karnopp law (DLPM paper eq. 9): while stuck, |TOB| = |T_ab| <= T_s = R W mu_s;
+    a stuck bit whose applied torque exceeds T_s must break away at once, also when
+    a wave front makes the torque jump between two solver steps."""
+    t_static = R_BIT * WOB * MU_S
+    with Drillstring(collar_length=collar_length) as fmu:
+        r = fmu.run(120.0, h=1e-3, outputs=["tob", "stuck"])
+    stuck = r["stuck"]
+    assert stuck.mean() > 0.1
+    assert np.abs(r["tob"][stuck]).max() <= t_static * (1 + 1e-6)

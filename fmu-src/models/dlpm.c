@@ -129,10 +129,15 @@ static int roots(double t, const double *y, double *g, void *user)
     return 0;
 }
 
-static int set_root_directions(Dlpm *m)
+/* Root directions and step limit of the current bit mode.  Stuck, the right-hand
+ * side of the bit is zero and CVODE's error control would take its longest steps;
+ * but the root function follows the arriving wave, so the steps must resolve the
+ * wave's samples, or a crossing of the static friction inside one step goes unseen. */
+static int set_mode_settings(Dlpm *m)
 {
     int up[2] = {1, 1}, down[2] = {-1, -1};
     if (m->mode == MODE_FREE) return 0;
+    if (solver_set_max_step(m->solver, m->mode == MODE_STICK ? m->dt : m->delay_min - 4 * m->dt)) return 1;
     return solver_set_root_directions(m->solver, m->mode == MODE_STICK ? up : down);
 }
 
@@ -203,7 +208,7 @@ static int handle_root(Dlpm *m, double t, double *y)
                      t, before == MODE_STICK ? "stick" : "slip", mode_name(m), applied_torque(m, t, 0.0),
                      friction_static_torque(&m->friction, m->wob));
     if (solver_reinit(m->solver, t, y)) return 1;
-    return set_root_directions(m);
+    return set_mode_settings(m);
 }
 
 /* ---- stepping --------------------------------------------------------------------- */
@@ -233,7 +238,7 @@ static int restart_at_comm_point(Dlpm *m)
     if (m->torque_mode) wave_truncate_after(&m->A, t);
     if (m->mode == MODE_STICK) settle_at_rest(m, t);
     if (solver_reinit(m->solver, t, m->y)) return 1;
-    return set_root_directions(m);
+    return set_mode_settings(m);
 }
 
 static void fill_outputs(Dlpm *m, Instance *inst, double t)
@@ -594,7 +599,7 @@ static int dlpm_create(Instance *inst, void **model)
     config.roots = roots;
     config.user = m;
     m->solver = solver_create(inst, &config, t0, m->y);
-    if (!m->solver || set_root_directions(m)) return 1;
+    if (!m->solver || set_mode_settings(m)) return 1;
 
     compute_frequencies(m, inst);
     if (!m->torque_mode && V(inst, drive_speed) != m->w_drive) {
