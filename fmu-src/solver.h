@@ -17,6 +17,7 @@ typedef struct {
     double rtol;
     const double *atol;    /* n absolute tolerances */
     double max_step;       /* 0 = unlimited */
+    int max_order;         /* 0 = CVODE's default (12 Adams, 5 BDF) */
     SolverRhs rhs;
     SolverRoots roots;
     void *user;

@@ -79,6 +79,10 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     s->atol = N_VNew_Serial(config->n, s->context);
     s->dky = N_VNew_Serial(config->n, s->context);
     if (!s->y || !s->atol || !s->dky) goto failed;
+    /* fused vector operations: one loop per linear combination instead of a chain of
+     * calls; for small systems this halves the cost of a step and of dense output
+     * (CVODE's internal vectors are cloned from y and inherit it) */
+    if (N_VEnableFusedOps_Serial(s->y, SUNTRUE) || N_VEnableFusedOps_Serial(s->dky, SUNTRUE)) goto failed;
     memcpy(N_VGetArrayPointer(s->y), y0, (size_t)config->n * sizeof(double));
     memcpy(N_VGetArrayPointer(s->atol), config->atol, (size_t)config->n * sizeof(double));
     s->cvode = CVodeCreate(lmm, s->context);
@@ -89,6 +93,8 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     if (check(s, CVodeSVtolerances(s->cvode, config->rtol, s->atol), "CVodeSVtolerances")) goto failed;
     if (check(s, CVodeSetMaxNumSteps(s->cvode, 100000), "CVodeSetMaxNumSteps")) goto failed;
     if (config->max_step > 0 && check(s, CVodeSetMaxStep(s->cvode, config->max_step), "CVodeSetMaxStep"))
+        goto failed;
+    if (config->max_order > 0 && check(s, CVodeSetMaxOrd(s->cvode, config->max_order), "CVodeSetMaxOrd"))
         goto failed;
     switch (config->method) {
     case SOLVER_ADAMS:

@@ -31,6 +31,9 @@
 #define PI 3.141592653589793
 
 enum { W_BIT, THETA_BIT, W_TOP, THETA_TOP, MAX_STATES };
+#ifndef MAX_ORDER
+#define MAX_ORDER 5
+#endif
 typedef enum { MODE_FREE, MODE_STICK, MODE_SLIP } BitMode;
 
 typedef struct {
@@ -60,6 +63,13 @@ typedef struct {
      * restarted) only when the clock reaches it, so dense output up to it stays valid. */
     int root_pending;
     double t_root, y_root[MAX_STATES];
+    /* Speed mode, bit stuck: nothing moves, so the solution is known exactly without
+     * CVODE up to t_known; the break-away is found by scanning the arriving wave. */
+    double t_known, y_stuck[MAX_STATES];
+    /* the last dense-output evaluation, reused when a communication point falls on
+     * a wave sample time (CVodeGetDky is the costliest call per step) */
+    double dense_t, dense_y[MAX_STATES];
+    int dense_valid;
     double t_comm;
 } Dlpm;
 
@@ -141,7 +151,21 @@ static int set_mode_settings(Dlpm *m)
     return solver_set_root_directions(m->solver, m->mode == MODE_STICK ? up : down);
 }
 
+static int exact_stick(const Dlpm *m) { return m->mode == MODE_STICK && !m->torque_mode; }
+
 /* ---- recording the waves that leave the ends -------------------------------------- */
+
+/* CVODE's dense output at t; valid within the last step */
+static int dense_state(Dlpm *m, double t, double *y)
+{
+    if (!(m->dense_valid && fabs(t - m->dense_t) <= 1e-12 * fmax(1.0, fabs(t)))) {
+        if (solver_state_at(m->solver, t, m->dense_y)) return 1;
+        m->dense_t = t;
+        m->dense_valid = 1;
+    }
+    memcpy(y, m->dense_y, sizeof m->dense_y);
+    return 0;
+}
 
 /* Record A and B at the grid times up to t_limit, where CVODE's dense output holds. */
 static int record_from_solver(Dlpm *m, double t_limit)
@@ -149,13 +173,23 @@ static int record_from_solver(Dlpm *m, double t_limit)
     double y[MAX_STATES];
     while (wave_next_time(&m->B) <= t_limit) {
         double s = wave_next_time(&m->B);
-        if (solver_state_at(m->solver, s, y)) return 1;
+        if (dense_state(m, s, y)) return 1;
         if (wave_push_next(&m->B, y[W_BIT] - wave_in_bit(m, s))) return 1;
     }
     while (m->torque_mode && wave_next_time(&m->A) <= t_limit) {
         double s = wave_next_time(&m->A);
-        if (solver_state_at(m->solver, s, y)) return 1;
+        if (dense_state(m, s, y)) return 1;
         if (wave_push_next(&m->A, y[W_TOP] - wave_in_top(m, s))) return 1;
+    }
+    return 0;
+}
+
+/* Stuck in speed mode: the bit is at rest, so it sends back -(what arrives). */
+static int record_stuck(Dlpm *m, double t_limit)
+{
+    while (wave_next_time(&m->B) <= t_limit) {
+        double s = wave_next_time(&m->B);
+        if (wave_push_next(&m->B, -wave_in_bit(m, s))) return 1;
     }
     return 0;
 }
@@ -190,6 +224,51 @@ static void settle_at_rest(Dlpm *m, double t)
     }
 }
 
+/* Stuck from t: keep the state, leave CVODE alone until the break-away. */
+static int enter_mode(Dlpm *m, double t, const double *y)
+{
+    if (exact_stick(m)) {
+        m->t_known = t;
+        memcpy(m->y_stuck, y, sizeof m->y_stuck);
+        return 0;
+    }
+    m->dense_valid = 0;
+    if (solver_reinit(m->solver, t, y)) return 1;
+    return set_mode_settings(m);
+}
+
+static void log_transition(Dlpm *m, double t, BitMode before)
+{
+    instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s (applied torque %.6g N.m, static %.6g N.m)", t,
+                 before == MODE_STICK ? "stick" : "slip", mode_name(m), applied_torque(m, t, 0.0),
+                 friction_static_torque(&m->friction, m->wob));
+}
+
+/* First time in (ta, tb] at which the applied torque on the stuck bit exceeds the
+ * static friction, or +inf.  The torque follows the interpolated wave history, so
+ * sampling at half the wave's sample spacing resolves every crossing it can make. */
+static double find_break_away(Dlpm *m, double ta, double tb)
+{
+    double Ts = friction_static_torque(&m->friction, m->wob), h = 0.5 * m->dt, s0 = ta, s1;
+    if (fabs(applied_torque(m, ta, 0.0)) > Ts) return ta;
+    for (; s0 < tb; s0 = s1) {
+        s1 = fmin(tb, s0 + h);
+        if (fabs(applied_torque(m, s1, 0.0)) > Ts) {
+            double lo = s0, hi = s1;
+            int i;
+            for (i = 0; i < 100 && hi - lo > 4e-16 * fabs(hi) + 1e-300; i++) {
+                double mid = 0.5 * (lo + hi);
+                if (fabs(applied_torque(m, mid, 0.0)) > Ts)
+                    hi = mid;
+                else
+                    lo = mid;
+            }
+            return hi;
+        }
+    }
+    return INFINITY;
+}
+
 static int handle_root(Dlpm *m, double t, double *y)
 {
     BitMode before = m->mode;
@@ -203,12 +282,8 @@ static int handle_root(Dlpm *m, double t, double *y)
     } else {
         settle_at_rest(m, t);
     }
-    if (m->mode != before || m->dir != dir_before)
-        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s (applied torque %.6g N.m, static %.6g N.m)",
-                     t, before == MODE_STICK ? "stick" : "slip", mode_name(m), applied_torque(m, t, 0.0),
-                     friction_static_torque(&m->friction, m->wob));
-    if (solver_reinit(m->solver, t, y)) return 1;
-    return set_mode_settings(m);
+    if (m->mode != before || m->dir != dir_before) log_transition(m, t, before);
+    return enter_mode(m, t, y);
 }
 
 /* ---- stepping --------------------------------------------------------------------- */
@@ -237,8 +312,7 @@ static int restart_at_comm_point(Dlpm *m)
     wave_truncate_after(&m->B, t);
     if (m->torque_mode) wave_truncate_after(&m->A, t);
     if (m->mode == MODE_STICK) settle_at_rest(m, t);
-    if (solver_reinit(m->solver, t, m->y)) return 1;
-    return set_mode_settings(m);
+    return enter_mode(m, t, m->y);
 }
 
 static void fill_outputs(Dlpm *m, Instance *inst, double t)
@@ -289,7 +363,23 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
                 m->root_pending = 0;
                 if (handle_root(m, m->t_root, m->y_root)) return 1;
             }
+            if (exact_stick(m)) {
+                double t_break, t_to;
+                if (m->t_known >= t_next) break;
+                t_break = find_break_away(m, m->t_known, t_next);
+                t_to = fmin(t_break, t_next);
+                if (record_stuck(m, t_to)) return 1;
+                m->t_known = t_to;
+                if (t_break <= t_next) {
+                    m->mode = MODE_SLIP;
+                    m->dir = applied_torque(m, t_break, 0.0) > 0 ? 1 : -1;
+                    log_transition(m, t_break, MODE_STICK);
+                    if (enter_mode(m, t_break, m->y_stuck)) return 1;
+                }
+                continue;
+            }
             if (solver_time(m->solver) >= t_next) break;
+            m->dense_valid = 0;
             if (solver_step(m->solver, t_next, &t_reached, y, &root)) {
                 instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "dlpm: the integration failed at t = %.9g s",
                              solver_time(m->solver));
@@ -304,7 +394,10 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
         }
         t = t_next;
     }
-    if (solver_state_at(m->solver, t_end, m->y)) return 1;
+    if (exact_stick(m))
+        memcpy(m->y, m->y_stuck, sizeof m->y);
+    else if (dense_state(m, t_end, m->y))
+        return 1;
     if (!m->torque_mode) m->theta_top += m->w_drive * (t_end - m->t_comm);
     m->t_comm = t_end;
     fill_outputs(m, inst, t_end);
@@ -585,6 +678,8 @@ static int dlpm_create(Instance *inst, void **model)
     keep = 2 * (m->tau_p + m->tau_c) + 8 * m->dt;
     if (wave_init(&m->A, t0, m->dt, keep, a0) || wave_init(&m->B, t0, m->dt, keep, b0)) return 1;
     if (friction_has_stick(&m->friction) && m->mode == MODE_FREE) settle_at_rest(m, t0);
+    m->t_known = t0;
+    memcpy(m->y_stuck, m->y, sizeof m->y);
 
     /* the importer's tolerance (fmi2SetupExperiment) can tighten ours, never loosen it */
     config.rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
@@ -595,6 +690,7 @@ static int dlpm_create(Instance *inst, void **model)
     config.upper_bandwidth = config.lower_bandwidth = 0;
     config.atol = atol;
     config.max_step = m->delay_min - 4 * m->dt;
+    config.max_order = MAX_ORDER;
     config.rhs = rhs;
     config.roots = roots;
     config.user = m;
