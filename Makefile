@@ -40,7 +40,7 @@ demo: fmu
 	$(VENV)/bin/drillsim demo --out out/demo
 
 test: fmu
-	$(PY) -m pytest tests -q
+	$(PY) -m pytest tests python-harness/tests -q
 
 bench: fmu
 	$(PY) bench/run_bench.py
