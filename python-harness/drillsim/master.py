@@ -1,0 +1,351 @@
+"""The harness's co-simulation master: the Drillstring FMU coupled with Python components.
+
+At every communication point t_k = t0 + k h the master
+
+1. sets the FMU inputs from the component outputs at t_k (``drive_torque``
+   from the top drive, ``mud_torque`` from the mud model) and the schedule
+   (``wob_setpoint``; ``drive_speed`` in the prescribed-speed mode),
+2. steps every component from t_k with the FMU outputs and set points at t_k,
+3. calls ``fmi2DoStep(t_k, t_(k+1) - t_k)``.
+
+This is a Jacobi scheme: the components and the FMU advance side by side and
+exchange values only at the communication points, as fmpy's SSP master does
+(so the SSP of the same system gives the same numbers, :mod:`drillsim.ssp`).
+The time grid is fmpy's ``simulate_fmu`` grid, so a run whose inputs do not
+react to the outputs is the FMU's own run, bit for bit.
+
+Every row of the result holds the FMU outputs at t_k and the inputs applied
+from t_k (the last row: the inputs that would be applied next).
+"""
+
+import ctypes
+import gc
+import math
+
+import numpy as np
+
+from .components import UNITS as SIGNAL_UNITS
+from .fmu import SimulationError, _fmu_file, model_description, resolve_start_values, units
+
+__all__ = ["FmuSlave", "simulate_system", "initial_values", "result_units", "HARNESS_SIGNALS"]
+
+#: Harness signals recorded next to the FMU variables.
+HARNESS_SIGNALS = ("speed_setpoint", "flow_rate", "torque_command", "motor_torque", "speed_reference")
+
+_FEEDBACK = ("surface_speed", "surface_torque", "bit_speed")
+
+
+class FmuSlave:
+    """One Drillstring (or TopDrive) FMU instance for a master loop, with fast I/O.
+
+    Parameters
+    ----------
+    start_values : dict
+        name -> value (enumerations by item name), set before initialization.
+    fmu : path, optional
+        FMU file (default :func:`drillsim.fmu.default_fmu_path`).
+    start_time : float, s
+    name : str
+        Instance name.
+    """
+
+    def __init__(self, start_values=None, fmu=None, start_time=0.0, name="drillstring"):
+        from fmpy import extract
+        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
+
+        self.path = _fmu_file(fmu)
+        self.md = model_description(self.path)
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        values = resolve_start_values(self.md, start_values)
+        self.messages = []
+
+        def logger(env, instance, status, category, message):
+            text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+            self.messages.append((int(status), text))
+
+        self._libc = ctypes.CDLL(None)
+        self._libc.calloc.restype = ctypes.c_void_p
+        self._libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+        self._libc.free.argtypes = [ctypes.c_void_p]
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(self._libc.calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(self._libc.free)
+        self.unzipdir = extract(str(self.path))
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self._freed = True
+        try:
+            self.fmu.instantiate(callbacks=self._callbacks)
+            self._freed = False
+            self.fmu.setupExperiment(startTime=start_time)
+            self.set_values(values)
+            self.fmu.enterInitializationMode()
+            self.fmu.exitInitializationMode()
+        except Exception as exc:
+            self.close()
+            raise self.error(exc) from exc
+        self.time = start_time
+
+    def error(self, exc):
+        """A SimulationError with the FMU's error messages."""
+        messages = [text for status, text in self.messages if status >= 1]
+        detail = ("\n  FMU log: " + "\n  FMU log: ".join(messages)) if messages else ""
+        return SimulationError(f"{self.path.name}: {exc}{detail}")
+
+    def set_values(self, values):
+        for name, value in values.items():
+            v = self.variables[name]
+            vr = [v.valueReference]
+            if v.type == "Real":
+                self.fmu.setReal(vr, [float(value)])
+            elif v.type == "Boolean":
+                self.fmu.setBoolean(vr, [bool(value)])
+            else:
+                self.fmu.setInteger(vr, [int(value)])
+
+    def get_values(self, names):
+        """dict name -> value (Real float, Boolean bool, Integer/Enumeration int)."""
+        out = {}
+        for name in names:
+            v = self.variables[name]
+            vr = [v.valueReference]
+            if v.type == "Real":
+                out[name] = self.fmu.getReal(vr)[0]
+            elif v.type == "Boolean":
+                out[name] = bool(self.fmu.getBoolean(vr)[0])
+            else:
+                out[name] = self.fmu.getInteger(vr)[0]
+        return out
+
+    def real_port(self, names):
+        """(vr array, value array, n) for repeated fmi2GetReal/SetReal of ``names``."""
+        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+        for n in names:
+            if self.variables[n].type != "Real":
+                raise ValueError(f"{n} is not a Real variable")
+        vrs = (fmi2ValueReference * len(names))(*[self.variables[n].valueReference for n in names])
+        return vrs, (fmi2Real * len(names))(), len(names)
+
+    def bool_port(self, names):
+        from fmpy.fmi2 import fmi2Boolean, fmi2ValueReference
+        vrs = (fmi2ValueReference * len(names))(*[self.variables[n].valueReference for n in names])
+        return vrs, (fmi2Boolean * len(names))(), len(names)
+
+    def read(self, port):
+        vrs, values, n = port
+        self.fmu.fmi2GetReal(self.fmu.component, vrs, n, values)
+        return values
+
+    def read_bool(self, port):
+        vrs, values, n = port
+        self.fmu.fmi2GetBoolean(self.fmu.component, vrs, n, values)
+        return values
+
+    def write(self, port):
+        vrs, values, n = port
+        self.fmu.fmi2SetReal(self.fmu.component, vrs, n, values)
+
+    def do_step(self, t, h):
+        self.fmu.fmi2DoStep(self.fmu.component, t, h, 1)
+        self.time = t + h
+
+    def close(self):
+        import shutil
+        if not self._freed:
+            try:
+                self.fmu.terminate()
+            except Exception:
+                pass
+            self.fmu.freeInstance()
+            self._freed = True
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def initial_values(start_values, names, fmu=None):
+    """Values of ``names`` after initialization (calculated parameters, initial
+    outputs, parameters at their defaults) for the given start values."""
+    with FmuSlave(start_values, fmu=fmu, name="probe") as s:
+        return s.get_values(names)
+
+
+def result_units(fmu=None):
+    """Units of every column a master result can hold: FMU variables + harness signals."""
+    u = units(model_description(fmu))
+    for k, v in SIGNAL_UNITS.items():
+        u.setdefault(k, v)
+    return u
+
+
+def _grid(start_time, stop_time, step_size):
+    n = int(round((stop_time - start_time) / step_size))
+    if n < 1 or abs(start_time + n * step_size - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
+        raise ValueError(f"stop_time - start_time ({stop_time - start_time} s) must be a whole "
+                         f"multiple of the step ({step_size} s)")
+    return n, start_time + step_size * np.arange(n + 1)
+
+
+def simulate_system(start_values, stop_time, step_size=1e-3, topdrive=None, mud=None,
+                    schedule=None, output_interval=None, fmu=None, start_time=0.0,
+                    progress=False):
+    """Run the Drillstring FMU coupled with a top drive and a mud model.
+
+    Parameters
+    ----------
+    start_values : dict
+        Drillstring start values (enumerations by item name).  With a
+        ``topdrive`` the FMU runs in torque mode and its drive_inertia and
+        drive_damping come from the drive (they must not be given here).
+    stop_time, step_size, start_time : float, s
+        Fixed communication step; stop_time - start_time a whole number of steps.
+    topdrive : :class:`drillsim.components.TopDrive`, optional
+        Controller + drive.  None: the FMU's speed mode, ``drive_speed`` = the
+        scheduled speed set point (an ideal, infinitely stiff drive).
+    mud : component with input bit_speed, flow_rate and output mud_torque, optional
+    schedule : :class:`drillsim.schedule.Schedule`, optional
+        Set points; default: constant, the FMU's drive_speed and wob_setpoint
+        start values and no flow.
+    output_interval : float, s
+        Rows recorded every output_interval (a whole multiple of step_size; the
+        last row is always recorded); default every step.
+    progress : bool
+        Show a tqdm progress bar (after 2 s of running).
+
+    Returns
+    -------
+    numpy structured array
+        'time', every FMU output and input, and the harness signals
+        speed_setpoint [rad/s], flow_rate [m3/s], torque_command, motor_torque
+        [N.m], speed_reference [rad/s] (zeros where a component is absent).
+    """
+    from .schedule import Schedule
+
+    start_values = dict(start_values or {})
+    if topdrive is not None:
+        clash = [k for k in ("drive_mode", "drive_inertia", "drive_damping") if k in start_values]
+        if clash:
+            raise ValueError(f"{', '.join(clash)}: set by the drive of the top drive, "
+                             "not as FMU start values")
+        start_values.update({"drive_mode": "torque", **topdrive.fmu_parameters()})
+    else:
+        start_values.setdefault("drive_mode", "speed")
+    md = model_description(fmu)
+    if schedule is None:
+        defaults = {v.name: float(v.start) for v in md.modelVariables
+                    if v.name in ("drive_speed", "wob_setpoint")}
+        speed = float(start_values.get("drive_speed", defaults["drive_speed"]))
+        wob = float(start_values.get("wob_setpoint", defaults["wob_setpoint"]))
+        schedule = Schedule([], {"rpm": speed * 30.0 / math.pi, "wob": wob, "flow_rate": 0.0})
+    n, times = _grid(start_time, stop_time, step_size)
+    k_out = 1
+    if output_interval is not None:
+        ratio = output_interval / step_size
+        k_out = int(round(ratio))
+        if k_out < 1 or abs(ratio - k_out) > 1e-9 * ratio:
+            raise ValueError(f"output_interval ({output_interval} s) must be a whole multiple of "
+                             f"the step ({step_size} s)")
+    sp = schedule.sample(times)
+    speed_sp, wob_sp, flow = sp["speed_setpoint"], sp["wob_setpoint"], sp["flow_rate"]
+    # the FMU starts from the first set points (a steady start rotates at them)
+    start_values["drive_speed"] = float(speed_sp[0])
+    start_values["wob_setpoint"] = float(wob_sp[0])
+
+    slave = FmuSlave(start_values, fmu=fmu, start_time=start_time)
+    try:
+        return _loop(slave, n, times, k_out, speed_sp, wob_sp, flow, topdrive, mud, progress)
+    finally:
+        slave.close()
+
+
+def _loop(slave, n, times, k_out, speed_sp, wob_sp, flow, topdrive, mud, progress):
+    md = slave.md
+    out_real = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    out_bool = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Boolean"]
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    feedback = slave.real_port(list(_FEEDBACK))
+    driven = ["drive_torque" if topdrive is not None else "drive_speed", "wob_setpoint", "mud_torque"]
+    drive_port = slave.real_port(driven)
+    rec_real = slave.real_port(out_real + inputs)
+    rec_bool = slave.bool_port(out_bool)
+
+    rows = list(range(0, n + 1, k_out))
+    if rows[-1] != n:
+        rows.append(n)
+    nrec = len(rows)
+    record = {name: np.empty(nrec) for name in out_real + inputs}
+    record.update({name: np.empty(nrec, dtype=bool) for name in out_bool})
+    record.update({name: np.zeros(nrec) for name in HARNESS_SIGNALS})
+    real_columns = [record[name] for name in out_real + inputs]
+    bool_columns = [record[name] for name in out_bool]
+
+    y = slave.read(feedback)
+    ws, ts, wb = y[0], y[1], y[2]
+    td = topdrive.reset(times[0], {"speed_setpoint": speed_sp[0], "surface_speed": ws,
+                                   "surface_torque": ts}) if topdrive is not None else None
+    mu = mud.reset(times[0], {"bit_speed": wb, "flow_rate": flow[0]}) if mud is not None else None
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=n, unit="step", delay=2.0, mininterval=0.5, leave=False,
+                   desc="simulating", unit_scale=True)
+    gc_was_enabled = gc.isenabled()
+    gc.disable()  # no collector pauses inside the loop (few objects are made)
+    values = drive_port[1]
+    try:
+        r = 0
+        for k in range(n + 1):
+            t = times[k]
+            values[0] = td["drive_torque"] if td is not None else speed_sp[k]
+            values[1] = wob_sp[k]
+            values[2] = mu["mud_torque"] if mu is not None else 0.0
+            slave.write(drive_port)  # before recording: the row shows the inputs applied
+            if k == rows[r]:
+                rv = slave.read(rec_real)
+                for col, v in zip(real_columns, rv):
+                    col[r] = v
+                bv = slave.read_bool(rec_bool)
+                for col, v in zip(bool_columns, bv):
+                    col[r] = bool(v)
+                record["speed_setpoint"][r] = speed_sp[k]
+                record["flow_rate"][r] = flow[k]
+                if td is not None:
+                    record["torque_command"][r] = td["torque_command"]
+                    record["motor_torque"][r] = td["motor_torque"]
+                    record["speed_reference"][r] = td["speed_reference"]
+                r += 1
+            if k == n:
+                break
+            h = times[k + 1] - t
+            if td is not None:
+                td = topdrive.step(t, h, {"speed_setpoint": speed_sp[k], "surface_speed": ws,
+                                          "surface_torque": ts})
+            if mu is not None:
+                mu = mud.step(t, h, {"bit_speed": wb, "flow_rate": flow[k]})
+            slave.do_step(t, h)
+            y = slave.read(feedback)
+            ws, ts, wb = y[0], y[1], y[2]
+            if bar is not None and k % 1000 == 999:
+                bar.update(1000)
+    except Exception as exc:
+        raise slave.error(f"at t = {t:.6g} s: {exc}") from exc
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+        if bar is not None:
+            bar.close()
+
+    names = ["time"] + out_real + out_bool + inputs + list(HARNESS_SIGNALS)
+    dtype = [("time", float)] + [(name, record[name].dtype) for name in names[1:]]
+    result = np.empty(nrec, dtype=dtype)
+    result["time"] = times[rows]
+    for name in names[1:]:
+        result[name] = record[name]
+    return result

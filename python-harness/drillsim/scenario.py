@@ -1,0 +1,378 @@
+"""Scenario files (TOML): one run of the drillstring with its drive, controller and mud.
+
+A scenario chooses the string, the model and the bit law, the drive, the
+controller in front of it, the mud model, the operating schedule and the
+time grid.  All values are SI (m, kg, s, rad, N) except ``rpm``.  Every table
+and key is optional; what is left out is reference string B driven at 60 RPM
+through the FMU's defaults.  Example::
+
+    title = "Stiff PI at 60 RPM"
+    model = "dlpm"              # ModelKind: dlpm | fe | lumped
+    initial_state = "rest"      # rest | steady
+    stop_time = 60.0            # s
+    step = 0.001                # s, communication step
+    output_interval = 0.01      # s, rows of result.csv
+    transient = 20.0            # s, left out of the stick-slip indices
+
+    [string]                    # FMU geometry / material / lumped-end parameters
+    pipe_length = 2000.0
+
+    [bit]
+    law = "karnopp_stribeck"    # none | karnopp_stribeck | tanh_rational
+    stribeck_decay = 0.9        # and the other friction parameters of the FMU
+
+    [drive]                     # top drive: motor, gearbox, table (drillsim.components.Drive)
+    gear_ratio = 5.0
+
+    [controller]
+    type = "soft_torque"        # prescribed_speed | constant_torque | stiff_pi | soft_torque | z_torque
+    kp = "auto"                 # or a number
+
+    [mud]
+    model = "bingham"           # none | bingham
+
+    [[schedule]]                # set point changes, in time order
+    time = 0.0
+    rpm = 60.0
+    wob = 97347.0
+    [[schedule]]
+    time = 30.0
+    rpm = 80.0
+    ramp = 5.0                  # s, linear ramp to the new values (0 = step)
+
+    [fmu]                       # any other FMU parameter by its name
+    rel_tolerance = 1e-8
+
+A key that is not allowed, or a value that is not one of the allowed ones, is
+a :class:`ScenarioError` naming the key and listing what is allowed.
+"""
+
+import math
+import tomllib
+from pathlib import Path
+
+from . import components as comp
+from .schedule import Schedule
+
+__all__ = ["ScenarioError", "Scenario", "load_scenario", "parse_scenario", "run_scenario",
+           "TOP_KEYS", "STRING_KEYS", "BIT_KEYS", "DRIVE_KEYS", "CONTROLLER_KEYS", "MUD_KEYS",
+           "SCHEDULE_KEYS"]
+
+TOP_KEYS = ("title", "description", "model", "initial_state", "stop_time", "step",
+            "output_interval", "transient", "string", "bit", "drive", "controller", "mud",
+            "schedule", "fmu")
+MODELS = ("dlpm", "fe", "lumped")
+INITIAL_STATES = ("rest", "steady")
+BIT_LAWS = ("none", "karnopp_stribeck", "tanh_rational")
+STRING_KEYS = ("pipe_length", "pipe_od", "pipe_id", "collar_length", "collar_od", "collar_id",
+               "density", "youngs_modulus", "shear_modulus", "bha_inertia", "bha_damping",
+               "bit_radius")
+BIT_KEYS = ("law", "mu_static", "mu_coulomb", "stribeck_decay", "karnopp_band",
+            "tob_coefficient", "alpha1", "alpha2", "formation_stiffness",
+            "depth_of_cut_amplitude")
+DRIVE_KEYS = ("gear_ratio", "motor_inertia", "table_inertia", "damping", "motor_torque_limit",
+              "motor_torque_rate_limit")
+CONTROLLER_KEYS = {
+    "prescribed_speed": (),
+    "constant_torque": ("torque",),
+    "stiff_pi": ("kp", "ki"),
+    "soft_torque": ("kp", "ki", "stick_slip_frequency"),
+    "z_torque": ("kp", "ki", "impedance", "torque_highpass", "min_speed_fraction"),
+}
+CONTROLLER_ALIASES = {"soft_speed": "soft_torque"}
+AUTO_KEYS = ("kp", "ki", "stick_slip_frequency", "impedance")
+MUD_KEYS = {"none": (), "bingham": ("yield_torque", "viscous_coefficient", "flow_coefficient",
+                                    "smoothing_speed")}
+SCHEDULE_KEYS = ("time", "rpm", "wob", "flow_rate", "ramp")
+# FMU parameters the scenario sets through its own keys, not through [fmu]
+_MANAGED = {"model": "model", "friction_law": "[bit] law", "initial_state": "initial_state",
+            "drive_mode": "[controller] type", "drive_inertia": "[drive]",
+            "drive_damping": "[drive] damping", "drive_speed": "[[schedule]] rpm",
+            "wob_setpoint": "[[schedule]] wob", "drive_torque": "[controller]",
+            "mud_torque": "[mud]"}
+
+
+class ScenarioError(ValueError):
+    """A scenario file with a bad key or value; the message names both."""
+
+
+def _allowed(values):
+    return ", ".join(values) if values else "(none)"
+
+
+class _Checker:
+    def __init__(self, source):
+        self.source = source
+
+    def fail(self, where, message):
+        raise ScenarioError(f"{self.source}: {where}: {message}")
+
+    def keys(self, table, allowed, where):
+        if not isinstance(table, dict):
+            self.fail(where, f"must be a table, not {type(table).__name__}")
+        for key in table:
+            if key not in allowed:
+                self.fail(where, f"unknown key '{key}'; allowed keys: {_allowed(allowed)}")
+
+    def number(self, value, where, positive=False, nonnegative=False, auto=False):
+        if auto and value == "auto":
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            hint = " or \"auto\"" if auto else ""
+            self.fail(where, f"{value!r} must be a number{hint}")
+        value = float(value)
+        if math.isnan(value) or (positive and not value > 0) or (nonnegative and not value >= 0):
+            self.fail(where, f"{value} must be {'> 0' if positive else '>= 0' if nonnegative else 'a number'}")
+        return value
+
+    def choice(self, value, allowed, where):
+        if value not in allowed:
+            self.fail(where, f"{value!r} is not allowed; allowed values: {_allowed(allowed)}")
+        return value
+
+
+class Scenario:
+    """A validated scenario (see the module docstring for the file format).
+
+    Attributes hold the parsed tables; :meth:`fmu_start_values` and
+    :meth:`build` turn them into FMU start values and components.
+    """
+
+    def __init__(self, data, source="<scenario>", path=None):
+        self.source = source
+        self.path = Path(path) if path else None
+        c = _Checker(source)
+        c.keys(data, TOP_KEYS, "top level")
+        self.title = str(data.get("title", Path(source).stem if path else "scenario"))
+        self.description = str(data.get("description", ""))
+        self.model = c.choice(data.get("model", "dlpm"), MODELS, "model")
+        self.initial_state = c.choice(data.get("initial_state", "rest"), INITIAL_STATES,
+                                      "initial_state")
+        self.stop_time = c.number(data.get("stop_time", 60.0), "stop_time", positive=True)
+        self.step = c.number(data.get("step", 1e-3), "step", positive=True)
+        default_interval = self.step * max(1, round(0.01 / self.step))
+        self.output_interval = c.number(data.get("output_interval", default_interval),
+                                        "output_interval", positive=True)
+        self.transient = c.number(data.get("transient", self.stop_time / 3.0), "transient",
+                                  nonnegative=True)
+        if self.transient >= self.stop_time:
+            c.fail("transient", f"{self.transient} s must be shorter than stop_time "
+                   f"({self.stop_time} s)")
+        k = self.output_interval / self.step
+        if abs(k - round(k)) > 1e-9 * k or round(k) < 1:
+            c.fail("output_interval", f"{self.output_interval} s must be a whole multiple of "
+                   f"step ({self.step} s)")
+        n = self.stop_time / self.step
+        if abs(n - round(n)) > 1e-9 * n:
+            c.fail("stop_time", f"{self.stop_time} s must be a whole multiple of step "
+                   f"({self.step} s)")
+
+        string = data.get("string", {})
+        c.keys(string, STRING_KEYS, "[string]")
+        self.string = {k: c.number(v, f"[string] {k}") for k, v in string.items()}
+
+        bit = dict(data.get("bit", {}))
+        c.keys(bit, BIT_KEYS, "[bit]")
+        self.bit_law = c.choice(bit.pop("law", "karnopp_stribeck"), BIT_LAWS, "[bit] law")
+        self.bit = {k: c.number(v, f"[bit] {k}") for k, v in bit.items()}
+
+        controller = dict(data.get("controller", {}))
+        kind = controller.pop("type", "soft_torque")
+        kind = CONTROLLER_ALIASES.get(kind, kind)
+        self.controller_type = c.choice(kind, list(CONTROLLER_KEYS) + list(CONTROLLER_ALIASES),
+                                        "[controller] type")
+        allowed = CONTROLLER_KEYS[self.controller_type]
+        for key in controller:
+            if key not in allowed:
+                c.fail("[controller]", f"unknown key '{key}' for type \"{self.controller_type}\"; "
+                       f"allowed keys: {_allowed(('type',) + allowed)}")
+        self.controller = {k: c.number(v, f"[controller] {k}", auto=k in AUTO_KEYS)
+                           for k, v in controller.items()}
+
+        drive = data.get("drive", {})
+        c.keys(drive, DRIVE_KEYS, "[drive]")
+        if drive and self.controller_type == "prescribed_speed":
+            c.fail("[drive]", "not used: controller type \"prescribed_speed\" is the FMU's speed "
+                   "mode (an ideal drive); remove [drive] or choose another controller type")
+        self.drive = {k: c.number(v, f"[drive] {k}") for k, v in drive.items()}
+
+        mud = dict(data.get("mud", {}))
+        mud_model = c.choice(mud.pop("model", "none"), list(MUD_KEYS), "[mud] model")
+        for key in mud:
+            if key not in MUD_KEYS[mud_model]:
+                c.fail("[mud]", f"unknown key '{key}' for model \"{mud_model}\"; allowed keys: "
+                       f"{_allowed(('model',) + MUD_KEYS[mud_model])}")
+        self.mud_model = mud_model
+        self.mud = {k: c.number(v, f"[mud] {k}") for k, v in mud.items()}
+
+        schedule = data.get("schedule", [])
+        if isinstance(schedule, dict):
+            schedule = [schedule]
+        if not isinstance(schedule, list):
+            c.fail("schedule", "must be an array of tables ([[schedule]] entries)")
+        self.schedule = []
+        for i, entry in enumerate(schedule):
+            where = f"[[schedule]] entry {i + 1}"
+            c.keys(entry, SCHEDULE_KEYS, where)
+            if "time" not in entry:
+                c.fail(where, "needs a 'time' [s]")
+            self.schedule.append({k: c.number(v, f"{where} {k}") for k, v in entry.items()})
+        try:
+            Schedule(self.schedule, {"rpm": 0.0, "wob": 0.0, "flow_rate": 0.0})
+        except ValueError as exc:
+            c.fail("[[schedule]]", str(exc))
+
+        extra = data.get("fmu", {})
+        if not isinstance(extra, dict):
+            c.fail("[fmu]", "must be a table")
+        for key in extra:
+            if key in _MANAGED:
+                c.fail("[fmu]", f"'{key}' is set by the scenario's {_MANAGED[key]}, not in [fmu]")
+            if key in STRING_KEYS or key in BIT_KEYS:
+                c.fail("[fmu]", f"'{key}' belongs in [{'string' if key in STRING_KEYS else 'bit'}]")
+        self.fmu = dict(extra)
+        self._checker = c
+
+    # ---- FMU configuration -------------------------------------------------------------
+
+    def fmu_start_values(self):
+        """Drillstring start values: model, law, initial state, string, bit, [fmu].
+
+        (The drive parameters and drive_mode are added by the master from the
+        top drive.)"""
+        values = {"model": self.model, "friction_law": self.bit_law,
+                  "initial_state": self.initial_state}
+        values.update(self.string)
+        values.update(self.bit)
+        values.update(self.fmu)
+        return values
+
+    def check_against(self, md):
+        """Check the [fmu] names against a modelDescription (parameters only)."""
+        variables = {v.name: v for v in md.modelVariables}
+        params = sorted(n for n, v in variables.items() if v.causality == "parameter"
+                        and n not in _MANAGED and n not in STRING_KEYS and n not in BIT_KEYS)
+        for key in self.fmu:
+            v = variables.get(key)
+            if v is None or v.causality != "parameter":
+                self._checker.fail("[fmu]", f"unknown key '{key}'; allowed keys: {_allowed(params)}")
+
+    def schedule_object(self, md=None):
+        """The :class:`Schedule`; values before the first entry are the FMU's
+        defaults (60 RPM, 97,347 N) and no flow."""
+        rpm, wob = 60.0, 97347.0
+        if md is not None:
+            starts = {v.name: v.start for v in md.modelVariables}
+            rpm = float(starts["drive_speed"]) * 30.0 / math.pi
+            wob = float(starts["wob_setpoint"])
+        return Schedule(self.schedule, {"rpm": rpm, "wob": wob, "flow_rate": 0.0})
+
+    def drive_object(self):
+        try:
+            return comp.Drive(**self.drive)
+        except ValueError as exc:
+            self._checker.fail("[drive]", str(exc))
+
+    def build(self, fmu=None):
+        """Components of the scenario, auto-tuned against the FMU.
+
+        Returns a dict: 'topdrive' (:class:`TopDrive` or None for
+        prescribed_speed), 'mud', 'schedule', 'start_values' (Drillstring) and
+        'tuning' (pipe impedance Z, torsional_frequency_1, drive inertia, the
+        controller's parameters and its predicted reflection coefficient at the
+        stick-slip frequency).
+        """
+        from .fmu import model_description
+        from .master import initial_values
+
+        md = model_description(fmu)
+        self.check_against(md)
+        start = self.fmu_start_values()
+        probe = dict(start)
+        drive = None
+        if self.controller_type != "prescribed_speed":
+            drive = self.drive_object()
+            probe.update({"drive_mode": "torque", **drive.fmu_parameters()})
+        names = ["pipe_od", "pipe_id", "shear_modulus", "density", "torsional_frequency_1"]
+        v = initial_values(probe, names, fmu=fmu)
+        z = comp.pipe_impedance(v["pipe_od"], v["pipe_id"], v["shear_modulus"], v["density"])
+        w1 = v["torsional_frequency_1"]
+        tuning = {"pipe_impedance": z, "torsional_frequency_1": w1,
+                  "stick_slip_frequency": w1 / (2 * math.pi)}
+        topdrive = None
+        if drive is not None:
+            controller = self._controller(z, w1, drive.inertia)
+            topdrive = comp.TopDrive(controller, drive)
+            f_t = self.controller.get("stick_slip_frequency", "auto")
+            f_t = w1 / (2 * math.pi) if f_t == "auto" else f_t
+            tuning.update({"drive_inertia": drive.inertia, "drive_damping": drive.damping,
+                           "stick_slip_frequency": f_t,
+                           "reflection_at_stick_slip_frequency":
+                               topdrive.reflection(2 * math.pi * f_t, z),
+                           **controller.parameters()})
+        if self.mud_model == "bingham":
+            mud = comp.BinghamMud(**self.mud)
+        else:
+            mud = comp.NoMud()
+        return {"topdrive": topdrive, "mud": mud, "schedule": self.schedule_object(md),
+                "start_values": start, "tuning": tuning}
+
+    def _controller(self, z, w1, inertia):
+        p = dict(self.controller)
+        kind = self.controller_type
+
+        def value(key, auto):
+            x = p.get(key, "auto")
+            return auto if x == "auto" else x
+
+        if kind == "constant_torque":
+            return comp.ConstantTorque(p.get("torque", 0.0))
+        if kind in ("stiff_pi", "z_torque"):
+            kp_auto, _ = comp.stiff_pi_gains(z, inertia)
+            kp = value("kp", kp_auto)
+            ki = value("ki", kp * kp / (4.0 * inertia))
+            if kind == "stiff_pi":
+                return comp.PIController(kp, ki, "stiff_pi")
+            return comp.ZTorque(kp, ki, value("impedance", z), p.get("torque_highpass", 0.2),
+                                p.get("min_speed_fraction", 0.5))
+        f_t = value("stick_slip_frequency", w1 / (2 * math.pi))
+        kp_auto, ki_auto = comp.soft_torque_gains(z, inertia, f_t)
+        return comp.PIController(value("kp", kp_auto), value("ki", ki_auto), "soft_torque")
+
+
+def parse_scenario(text, source="<string>"):
+    """A :class:`Scenario` from TOML text."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
+    return Scenario(data, source)
+
+
+def load_scenario(path):
+    """A :class:`Scenario` from a TOML file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    return Scenario(data, str(path), path)
+
+
+def run_scenario(scenario, fmu=None, progress=False, stop_time=None):
+    """Simulate a scenario with the harness master.
+
+    Returns (result, built): the structured result of
+    :func:`drillsim.master.simulate_system` and the dict of :meth:`Scenario.build`.
+    """
+    from .master import simulate_system
+    built = scenario.build(fmu)
+    result = simulate_system(built["start_values"], stop_time or scenario.stop_time,
+                             scenario.step, topdrive=built["topdrive"], mud=built["mud"],
+                             schedule=built["schedule"], output_interval=scenario.output_interval,
+                             fmu=fmu, progress=progress)
+    return result, built
