@@ -1,6 +1,7 @@
 """Stick-slip mitigation at the reference operating point, through the harness master.
 
-Reference string B at 60 RPM and WOB 97,347 N from rest (physics.md), the drive
+The examples stiff_pi.toml, soft_torque.toml and ztorque.toml: reference string
+B at 60 RPM and WOB 97,347 N from rest (physics.md), the drive
 of reference string B (930 kg.m2, 425 N.m.s/rad) with 50 kN.m / 250 kN.m/s at
 the table, 60 s at 1 ms, indices after a 20 s transient.  The issue's claim:
 against a stiff PI (full stick-slip: UTR 1), SoftTorque cuts the UTR at least
@@ -13,26 +14,19 @@ SoftTorque stuck 0.00, UTR 0.14; Z-Torque stuck 0.00, UTR 0.08.
 import pytest
 
 from drillsim.indices import stick_slip_indices
-from drillsim.scenario import parse_scenario, run_scenario
+from drillsim.scenario import load_scenario, run_scenario
+from harness_cli import EXAMPLES
 
-TEMPLATE = """
-stop_time = 60.0
-step = 0.001
-transient = 20.0
-[controller]
-type = "{kind}"
-[[schedule]]
-time = 0.0
-rpm = 60.0
-wob = 97347.0
-"""
+FILES = {"stiff_pi": "stiff_pi.toml", "soft_torque": "soft_torque.toml", "z_torque": "ztorque.toml"}
 
 
 @pytest.fixture(scope="module")
 def indices():
     out = {}
     for kind in ("stiff_pi", "soft_torque", "z_torque"):
-        result, built = run_scenario(parse_scenario(TEMPLATE.format(kind=kind)))
+        scenario = load_scenario(EXAMPLES / FILES[kind])
+        assert scenario.controller_type == kind and scenario.transient == 20.0
+        result, built = run_scenario(scenario)
         out[kind] = stick_slip_indices(result["time"], result["bit_speed"],
                                        result["surface_speed"], stuck=result["stuck"],
                                        transient=20.0)

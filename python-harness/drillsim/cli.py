@@ -1,21 +1,42 @@
 """The ``drillsim`` command: a thin layer over the drillsim functions.
 
-Exit codes: 0 success, 1 simulation failure (message on stderr), 2 usage error.
+Each subcommand lives in its own module, which registers it with an
+``add_cli(subparsers)`` function; :data:`SUBCOMMANDS` lists them in the order
+``drillsim --help`` shows them.  A new subcommand module adds one entry.
+
+Exit codes: 0 success, 1 simulation failure (message on stderr), 2 usage
+error or bad scenario file, 3 (hil) more deadline misses than allowed.
 """
 
 import argparse
 import sys
 
-__all__ = ["main", "build_parser"]
+from . import demo, modes, run
+
+__all__ = ["main", "build_parser", "SUBCOMMANDS"]
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 
-_DESCRIPTION = """\
-Simulate the Drillstring stick-slip FMU (FMI 2.0 Co-Simulation) through FMPy
-and report stick-slip indices, CSV time histories and plots.
+#: add_cli functions of the subcommand modules, in --help order
+SUBCOMMANDS = (
+    run.add_cli,
+    modes.add_cli,
+    demo.add_cli,
+)
 
-All quantities are SI in the FMU and in the CSV files (rad/s, N, N.m, m, s);
-plots show speeds in rpm and torques in kN.m."""
+_DESCRIPTION = """\
+Simulate the Drillstring stick-slip FMU (FMI 2.0 Co-Simulation) through FMPy,
+coupled with a top drive, a speed controller (stiff PI, SoftTorque, Z-Torque)
+and a mud model; write CSV time histories and plots, report stick-slip
+indices and natural frequencies, or run it in real time against an external
+controller over UDP (hardware-in-the-loop style).
+
+A run is described by a scenario file (TOML): string, model, bit law, drive,
+controller, mud model, operating schedule, stop time and step.  'drillsim run
+-h' documents the format; python-harness/examples/ has examples.
+
+All quantities are SI in the FMU, in scenario files and in CSV files
+(rad/s, N, N.m, m, s; set points in rpm); plots show rpm, kN and kN.m."""
 
 _EPILOG = """\
 the FMU:
@@ -32,20 +53,18 @@ stick-slip indices (after the transient; time-weighted):
 exit status:
   0  success
   1  the simulation failed (the FMU's message is printed on stderr)
-  2  usage error (unknown command or option)
+  2  usage error: unknown command or option, or a bad scenario file (the
+     message names the key and the allowed values)
+  3  hil: more deadline misses than --max-miss allows
 
 examples:
+  drillsim run python-harness/examples/stiff_pi.toml --out out/stiff_pi
+  drillsim modes python-harness/examples/soft_torque.toml --out out/modes
+  python python-harness/examples/udp_controller.py --port 47000 &
+  drillsim hil python-harness/examples/soft_torque.toml --rate 1000 \\
+      --controller udp://127.0.0.1:47000 --duration 10
   drillsim demo --out out/demo
-  DRILLSIM_FMU=/path/to/Drillstring.fmu drillsim demo
 """
-
-_DEMO_HELP = """\
-Reference string B (the FMU's default parameters: 2000 m of 5 in pipe, 528 kg.m2
-lumped BHA, Karnopp-Stribeck friction, WOB 97,347 N) in speed mode at 60 RPM,
-starting from rest; 120 s at 1 ms communication steps. Writes DIR/demo.csv (one
-header line 'name [unit]', SI units) and DIR/demo.png (speeds in rpm with the
-stick phases shaded, torques in kN.m) and prints the stick-slip indices after a
-20 s transient."""
 
 
 def build_parser():
@@ -57,26 +76,15 @@ def build_parser():
         formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"drillsim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-
-    demo = sub.add_parser(
-        "demo", help="the foundation demo: reference string B at 60 RPM from rest",
-        description=_DEMO_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
-    demo.add_argument("--out", metavar="DIR", default="out/demo",
-                      help="output directory, created if missing (default: %(default)s)")
-    demo.add_argument("--fmu", metavar="FILE", default=None,
-                      help="FMU to run (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
-    demo.set_defaults(func=_cmd_demo)
+    for add_cli in SUBCOMMANDS:
+        add_cli(sub)
     return parser
-
-
-def _cmd_demo(args):
-    from .demo import run_demo
-    run_demo(args.out, fmu=args.fmu)
-    return EXIT_OK
 
 
 def main(argv=None):
     """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    from .scenario import ScenarioError
+
     parser = build_parser()
     args = parser.parse_args(argv)  # exits with status 2 on a usage error
     if args.command is None:
@@ -87,6 +95,9 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("drillsim: interrupted", file=sys.stderr)
         return 130
+    except ScenarioError as exc:
+        print(f"drillsim {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     except Exception as exc:  # a failed simulation, a missing FMU, an unwritable file
         print(f"drillsim {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_FAILURE

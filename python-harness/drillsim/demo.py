@@ -15,7 +15,7 @@ from .indices import stick_slip_indices
 from .plots import plot_time_history
 from .results import write_csv
 
-__all__ = ["DEMO_START_VALUES", "run_demo"]
+__all__ = ["DEMO_START_VALUES", "run_demo", "add_cli"]
 
 #: Start values of the demo (everything else: the FMU defaults = reference string B).
 DEMO_START_VALUES = {
@@ -77,3 +77,32 @@ def format_report(ix, transient):
         f"  mean bit speed          {ix['mean_bit_speed']:.4f} [rad/s]",
     ]
     return "\n".join(lines)
+
+
+HELP = "the foundation demo: reference string B at 60 RPM from rest"
+
+DESCRIPTION = """\
+Reference string B (the FMU's default parameters: 2000 m of 5 in pipe, 528 kg.m2
+lumped BHA, Karnopp-Stribeck friction, WOB 97,347 N) in speed mode at 60 RPM,
+starting from rest; 120 s at 1 ms communication steps. Writes DIR/demo.csv (one
+header line 'name [unit]', SI units) and DIR/demo.png (speeds in rpm with the
+stick phases shaded, torques in kN.m) and prints the stick-slip indices after a
+20 s transient."""
+
+
+def _cmd(args):
+    run_demo(args.out, fmu=args.fmu)
+    return 0
+
+
+def add_cli(sub):
+    """Register ``drillsim demo`` on an argparse subparsers object."""
+    import argparse
+    p = sub.add_parser("demo", help=HELP, description=DESCRIPTION,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", metavar="DIR", default="out/demo",
+                   help="output directory, created if missing (default: %(default)s)")
+    p.add_argument("--fmu", metavar="FILE", default=None,
+                   help="FMU to run (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
+    p.set_defaults(func=_cmd)
+    return p

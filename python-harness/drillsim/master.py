@@ -21,6 +21,7 @@ from t_k (the last row: the inputs that would be applied next).
 import ctypes
 import gc
 import math
+import os
 
 import numpy as np
 
@@ -216,7 +217,8 @@ def simulate_system(start_values, stop_time, step_size=1e-3, topdrive=None, mud=
         Rows recorded every output_interval (a whole multiple of step_size; the
         last row is always recorded); default every step.
     progress : bool
-        Show a tqdm progress bar (after 2 s of running).
+        Show a tqdm progress bar on stderr once the run has lasted 2 s
+        (``$DRILLSIM_PROGRESS_DELAY`` seconds if set).
 
     Returns
     -------
@@ -294,7 +296,8 @@ def _loop(slave, n, times, k_out, speed_sp, wob_sp, flow, topdrive, mud, progres
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=n, unit="step", delay=2.0, mininterval=0.5, leave=False,
+        delay = float(os.environ.get("DRILLSIM_PROGRESS_DELAY", 2.0))
+        bar = tqdm(total=n, unit="step", delay=delay, mininterval=0.5, leave=False,
                    desc="simulating", unit_scale=True)
     gc_was_enabled = gc.isenabled()
     gc.disable()  # no collector pauses inside the loop (few objects are made)

@@ -13,10 +13,11 @@ from matplotlib.figure import Figure
 
 from .indices import stick_slip_indices
 
-__all__ = ["plot_time_history", "indices_title"]
+__all__ = ["plot_time_history", "plot_phase", "plot_mode_shapes", "indices_title"]
 
 RPM_PER_RAD_S = 30.0 / math.pi  # rpm per rad/s
 KNM_PER_NM = 1e-3  # kN.m per N.m
+KNM_PER_N = 1e-3  # kN per N
 
 
 def _require(result, names):
@@ -63,8 +64,10 @@ def plot_time_history(result, path, transient=0.0, indices=None, title=None):
     Path
         ``path``.
 
-    Axes: (1) bit and surface speed [rpm], (2) surface torque and torque on
-    bit [kN.m].
+    Axes: (1) bit and surface speed [rpm] (and the speed set point if the
+    result has 'speed_setpoint'), (2) surface torque and torque on bit [kN.m]
+    (and the drive torque of a torque-mode run), (3) weight on bit [kN] if the
+    result has 'wob'.
     """
     _require(result, ["time", "bit_speed", "surface_speed", "surface_torque", "tob"])
     t = np.asarray(result["time"], dtype=float)
@@ -74,9 +77,13 @@ def plot_time_history(result, path, transient=0.0, indices=None, title=None):
         indices = stick_slip_indices(t, result["bit_speed"], result["surface_speed"],
                                      stuck=stuck, transient=transient)
 
-    fig = Figure(figsize=(11, 7), layout="constrained")
+    names = result.dtype.names
+    has_wob = "wob" in names
+    fig = Figure(figsize=(11, 9 if has_wob else 7), layout="constrained")
     FigureCanvasAgg(fig)
-    ax_speed, ax_torque = fig.subplots(2, 1, sharex=True)
+    axes = fig.subplots(3 if has_wob else 2, 1, sharex=True,
+                        height_ratios=[3, 3, 1.4] if has_wob else [1, 1])
+    ax_speed, ax_torque = axes[0], axes[1]
 
     if has_stuck and stuck.any():
         ax_speed.fill_between(t, 0, 1, where=stuck, step="post", color="tab:red", alpha=0.15,
@@ -86,6 +93,9 @@ def plot_time_history(result, path, transient=0.0, indices=None, title=None):
                   label="surface speed")
     ax_speed.plot(t, result["bit_speed"] * RPM_PER_RAD_S, color="tab:orange", lw=0.8,
                   label="bit speed")
+    if "speed_setpoint" in names and np.any(result["speed_setpoint"] != 0):
+        ax_speed.plot(t, result["speed_setpoint"] * RPM_PER_RAD_S, color="0.2", lw=0.8, ls="--",
+                      label="set point")
     ax_speed.axhline(0.0, color="0.5", lw=0.5)
     ax_speed.set_ylabel("speed [rpm]")
     _legend_above(ax_speed)
@@ -94,11 +104,22 @@ def plot_time_history(result, path, transient=0.0, indices=None, title=None):
                    label="surface torque")
     ax_torque.plot(t, result["tob"] * KNM_PER_NM, color="tab:green", lw=0.8,
                    label="torque on bit")
+    if "drive_torque" in names and np.any(result["drive_torque"] != 0):
+        ax_torque.plot(t, result["drive_torque"] * KNM_PER_NM, color="tab:purple", lw=0.8,
+                       label="drive torque")
     ax_torque.set_ylabel("torque [kN.m]")
-    ax_torque.set_xlabel("time [s]")
     _legend_above(ax_torque)
+    if has_wob:
+        ax_wob = axes[2]
+        ax_wob.plot(t, result["wob"] * KNM_PER_N, color="tab:brown", lw=1.0, label="weight on bit")
+        ax_wob.set_ylabel("WOB [kN]")
+        lo, hi = float(np.min(result["wob"])), float(np.max(result["wob"]))
+        pad = max(0.05 * (hi - lo), 0.02 * max(abs(hi), 1.0))
+        ax_wob.set_ylim((lo - pad) * KNM_PER_N, (hi + pad) * KNM_PER_N)
+        _legend_above(ax_wob)
+    axes[-1].set_xlabel("time [s]")
 
-    for ax in (ax_speed, ax_torque):
+    for ax in axes:
         ax.grid(True, lw=0.3)
         if transient:
             ax.axvline(t[0] + transient, color="0.3", lw=0.8, ls=":")
@@ -109,3 +130,66 @@ def plot_time_history(result, path, transient=0.0, indices=None, title=None):
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     return path
+
+
+def _save(fig, path):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def plot_phase(result, path, transient=0.0, title=None):
+    """Phase portrait: bit speed [rpm] against the twist of the string [rad].
+
+    A stick-slip limit cycle is a closed loop with a flat stretch on the zero
+    speed line (the bit stuck while the twist grows); steady drilling is a point.
+    Samples before ``transient`` are drawn thin and grey, the rest coloured by time.
+
+    result : structured array with 'time' [s], 'bit_speed' [rad/s], 'twist' [rad]
+    """
+    _require(result, ["time", "bit_speed", "twist"])
+    t = np.asarray(result["time"], dtype=float)
+    w = np.asarray(result["bit_speed"], dtype=float) * RPM_PER_RAD_S
+    x = np.asarray(result["twist"], dtype=float)
+    late = t >= t[0] + transient
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    if transient and (~late).any():
+        ax.plot(x[~late], w[~late], color="0.7", lw=0.5, label=f"first {transient:g} s")
+    points = ax.scatter(x[late], w[late], c=t[late], s=1.5, cmap="viridis", linewidths=0)
+    fig.colorbar(points, ax=ax, label="time [s]")
+    ax.axhline(0.0, color="0.5", lw=0.5)
+    ax.set_xlabel("twist (surface angle - bit angle) [rad]")
+    ax.set_ylabel("bit speed [rpm]")
+    ax.grid(True, lw=0.3)
+    if transient and (~late).any():
+        ax.legend(loc="upper left", fontsize="small", frameon=False)
+    ax.set_title(title or "Phase portrait: bit speed vs twist", fontsize="medium")
+    return _save(fig, path)
+
+
+def plot_mode_shapes(depth, shapes, path, title=None):
+    """Mode shapes against depth, one panel per kind.
+
+    depth : array [m] along the string, 0 at the top
+    shapes : dict kind -> list of (omega [rad/s], shape array normalised to max |.| = 1)
+    """
+    kinds = list(shapes)
+    fig = Figure(figsize=(5 * max(len(kinds), 1) + 1, 7), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = np.atleast_1d(fig.subplots(1, max(len(kinds), 1), sharey=True))
+    for ax, kind in zip(axes, kinds):
+        for i, (omega, shape) in enumerate(shapes[kind], start=1):
+            ax.plot(shape, depth, lw=1.2,
+                    label=f"mode {i}: {omega:.4g} rad/s ({omega / 2 / math.pi:.4g} Hz)")
+        ax.axvline(0.0, color="0.5", lw=0.5)
+        ax.set_xlabel(f"{kind} amplitude [1]")
+        ax.set_title(f"{kind} modes", fontsize="medium")
+        ax.grid(True, lw=0.3)
+        ax.legend(loc="lower left", fontsize="x-small", frameon=False)
+    axes[0].set_ylabel("depth below the top [m]")
+    axes[0].invert_yaxis()
+    fig.suptitle(title or "Mode shapes (top clamped, bit free)", fontsize="medium")
+    return _save(fig, path)

@@ -46,7 +46,7 @@ def _column_text(values):
     return [repr(float(v)) for v in values.tolist()]
 
 
-def write_csv(result, path, model_description=None):
+def write_csv(result, path, model_description=None, units=None):
     """Write a structured result array to ``path`` as CSV.
 
     Parameters
@@ -56,6 +56,9 @@ def write_csv(result, path, model_description=None):
     path : str or Path
     model_description : fmpy ModelDescription, or path of an FMU / modelDescription.xml, optional
         Source of the units in the header; without it only 'time [s]' has one.
+    units : dict name -> unit, optional
+        More units (e.g. the harness signals, :func:`drillsim.master.result_units`);
+        they take precedence over the modelDescription's.
 
     Returns
     -------
@@ -68,6 +71,7 @@ def write_csv(result, path, model_description=None):
     if not names:
         raise ValueError("write_csv needs a structured array (fields named after the variables)")
     unit = _units_of(model_description)
+    unit.update(units or {})
     header = [f"{n} [{unit[n]}]" if unit.get(n) else n for n in names]
     columns = [_column_text(np.asarray(result[n])) for n in names]
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,144 @@
+"""``drillsim run``: simulate a scenario file and write its CSV, plots and indices."""
+
+import time
+from pathlib import Path
+
+__all__ = ["run_file", "format_tuning", "add_cli"]
+
+HELP = "simulate a scenario file: result.csv, time_history.png, phase.png, indices"
+
+DESCRIPTION = """\
+Simulate the scenario SCENARIO.toml with the harness master: the Drillstring
+FMU (dist/Drillstring.fmu) coupled at every communication step with the
+scenario's top drive and controller and its mud model, following the
+operating schedule (RPM and WOB steps or ramps).
+
+Writes into DIR (created if missing):
+  result.csv         time plus every FMU input and output and the harness
+                     signals (speed_setpoint, torque_command, motor_torque,
+                     speed_reference, flow_rate); one header line
+                     'name [unit]', SI units, one row per output_interval
+  time_history.png   bit and surface speed [rpm] (stick phases shaded),
+                     surface torque, torque on bit, drive torque [kN.m], WOB [kN]
+  phase.png          bit speed [rpm] against the twist of the string [rad]
+
+and prints the controller's tuning (pipe impedance Z, stick-slip frequency,
+gains, the reflection coefficient r = (Z - Z_td)/(Z + Z_td) the drive
+presents at that frequency) and the stick-slip indices after the scenario's
+transient: stuck fraction, peak bit speed ratio, period, severity, UTR.
+A progress bar appears on stderr when the run takes more than 2 s."""
+
+SCENARIO_HELP = """\
+scenario file (TOML, SI units except rpm; every key optional):
+  title, model (dlpm|fe|lumped), initial_state (rest|steady), stop_time [s],
+  step [s], output_interval [s], transient [s]
+  [string]      pipe_length pipe_od pipe_id collar_length collar_od collar_id
+                density youngs_modulus shear_modulus bha_inertia bha_damping
+                bit_radius  (defaults: reference string B)
+  [bit]         law (none|karnopp_stribeck|tanh_rational) and the friction
+                parameters mu_static mu_coulomb stribeck_decay karnopp_band
+                tob_coefficient alpha1 alpha2 formation_stiffness
+                depth_of_cut_amplitude
+  [drive]       gear_ratio motor_inertia table_inertia damping
+                motor_torque_limit motor_torque_rate_limit (motor side)
+  [controller]  type = prescribed_speed   the FMU's speed mode (ideal drive)
+                       constant_torque    torque
+                       stiff_pi           kp ki             (auto: kp = 30 Z,
+                                                             ki = kp^2/(4 J))
+                       soft_torque        kp ki stick_slip_frequency
+                                          (auto: kp = Z, ki = (2 pi f_t)^2 J,
+                                           f_t = torsional_frequency_1 / 2 pi)
+                       z_torque           kp ki impedance torque_highpass
+                                          min_speed_fraction
+                gains "auto" or numbers [N.m.s/rad, N.m/rad]
+  [mud]         model = none | bingham (yield_torque viscous_coefficient
+                flow_coefficient smoothing_speed)
+  [[schedule]]  time [s], rpm, wob [N], flow_rate [m3/s], ramp [s] (0 = step)
+  [fmu]         any other FMU parameter by name (e.g. rel_tolerance)
+An unknown key or value is an error naming it and listing the allowed ones."""
+
+EPILOG = SCENARIO_HELP + """
+
+examples:
+  drillsim run python-harness/examples/stiff_pi.toml --out out/stiff_pi
+  drillsim run python-harness/examples/soft_torque.toml --out out/soft --stop-time 30"""
+
+
+def format_tuning(tuning):
+    """Text lines of a scenario's tuning dict (drillsim.scenario.Scenario.build)."""
+    lines = [f"  pipe impedance Z        {tuning['pipe_impedance']:.2f} [N.m.s/rad]",
+             f"  torsional_frequency_1   {tuning['torsional_frequency_1']:.4f} [rad/s]"
+             f"  (f_t {tuning['stick_slip_frequency']:.4f} Hz)"]
+    units = {"kp": "N.m.s/rad", "ki": "N.m/rad", "impedance": "N.m.s/rad", "torque": "N.m",
+             "torque_highpass": "rad/s", "min_speed_fraction": "1", "drive_inertia": "kg.m2",
+             "drive_damping": "N.m.s/rad"}
+    for key, unit in units.items():
+        if key in tuning:
+            lines.append(f"  {key:<23} {tuning[key]:.6g} [{unit}]")
+    r = tuning.get("reflection_at_stick_slip_frequency")
+    if r is not None:
+        lines.append(f"  reflection at f_t       r = {r.real:+.3f}{r.imag:+.3f}i  (|r| = {abs(r):.3f})")
+    return lines
+
+
+def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, quiet=False):
+    """Run a scenario file; write result.csv, time_history.png, phase.png in out_dir.
+
+    Returns a dict: 'result', 'indices', 'built', 'files' (list of Path),
+    'elapsed' [s] wall time of the simulation.
+    """
+    from .demo import format_report
+    from .fmu import default_fmu_path
+    from .indices import stick_slip_indices
+    from .master import result_units
+    from .plots import plot_phase, plot_time_history
+    from .results import write_csv
+    from .scenario import load_scenario, run_scenario
+
+    scenario = load_scenario(scenario_path)
+    fmu = Path(fmu) if fmu is not None else default_fmu_path()
+    out = Path(out_dir)
+    t0 = time.perf_counter()
+    result, built = run_scenario(scenario, fmu=fmu, progress=progress, stop_time=stop_time)
+    elapsed = time.perf_counter() - t0
+    t_end = float(result["time"][-1])
+    transient = min(scenario.transient, 0.5 * t_end)
+    ix = stick_slip_indices(result["time"], result["bit_speed"], result["surface_speed"],
+                            stuck=result["stuck"], transient=transient)
+    files = [write_csv(result, out / "result.csv", units=result_units(fmu))]
+    title = f"{scenario.title}: {scenario.controller_type}, {scenario.model}"
+    files.append(plot_time_history(result, out / "time_history.png", transient=transient,
+                                   indices=ix, title=title))
+    files.append(plot_phase(result, out / "phase.png", transient=transient, title=title))
+    if not quiet:
+        print(f"scenario {scenario.source}: {scenario.title}")
+        print(f"  controller {scenario.controller_type}, mud {scenario.mud_model}, "
+              f"{t_end:g} s at {scenario.step:g} s steps ({elapsed:.1f} s wall)")
+        print("\n".join(format_tuning(built["tuning"])))
+        print(format_report(ix, transient))
+        for f in files:
+            print(f"wrote {f}")
+    return {"result": result, "indices": ix, "built": built, "files": files, "elapsed": elapsed}
+
+
+def _cmd(args):
+    run_file(args.scenario, args.out, fmu=args.fmu, progress=not args.no_progress,
+             stop_time=args.stop_time)
+    return 0
+
+
+def add_cli(sub):
+    """Register ``drillsim run`` on an argparse subparsers object."""
+    import argparse
+    p = sub.add_parser("run", help=HELP, description=DESCRIPTION, epilog=EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
+    p.add_argument("--out", metavar="DIR", default="out/run",
+                   help="output directory, created if missing (default: %(default)s)")
+    p.add_argument("--stop-time", metavar="S", type=float, default=None,
+                   help="override the scenario's stop_time [s] (a whole number of steps)")
+    p.add_argument("--fmu", metavar="FILE", default=None,
+                   help="Drillstring FMU (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd)
+    return p
