@@ -5,7 +5,7 @@ import pytest
 from drillsim import cli
 from harness_cli import drillsim
 
-COMMANDS = ["run", "modes", "demo"]
+COMMANDS = ["run", "modes", "hil", "demo"]
 
 
 def test_top_level_help_lists_every_command_and_the_exit_codes():

@@ -11,7 +11,7 @@ error or bad scenario file, 3 (hil) more deadline misses than allowed.
 import argparse
 import sys
 
-from . import demo, modes, run
+from . import demo, hil, modes, run
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS"]
 
@@ -21,6 +21,7 @@ EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 SUBCOMMANDS = (
     run.add_cli,
     modes.add_cli,
+    hil.add_cli,
     demo.add_cli,
 )
 

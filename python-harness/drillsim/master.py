@@ -28,7 +28,8 @@ import numpy as np
 from .components import UNITS as SIGNAL_UNITS
 from .fmu import SimulationError, _fmu_file, model_description, resolve_start_values, units
 
-__all__ = ["FmuSlave", "simulate_system", "initial_values", "result_units", "HARNESS_SIGNALS"]
+__all__ = ["FmuSlave", "Recorder", "prepare", "simulate_system", "initial_values", "result_units",
+           "HARNESS_SIGNALS"]
 
 #: Harness signals recorded next to the FMU variables.
 HARNESS_SIGNALS = ("speed_setpoint", "flow_rate", "torque_command", "motor_torque", "speed_reference")
@@ -227,6 +228,25 @@ def simulate_system(start_values, stop_time, step_size=1e-3, topdrive=None, mud=
         speed_setpoint [rad/s], flow_rate [m3/s], torque_command, motor_torque
         [N.m], speed_reference [rad/s] (zeros where a component is absent).
     """
+    plan = prepare(start_values, stop_time, step_size, topdrive, schedule, output_interval, fmu,
+                   start_time)
+    slave = FmuSlave(plan["start_values"], fmu=fmu, start_time=start_time)
+    try:
+        return _loop(slave, plan, topdrive, mud, progress)
+    finally:
+        slave.close()
+
+
+def prepare(start_values, stop_time, step_size, topdrive=None, schedule=None,
+            output_interval=None, fmu=None, start_time=0.0):
+    """The plan of a run: FMU start values (torque mode and the drive's inertia and
+    damping with a top drive), the time grid and the sampled set points.
+
+    Returns a dict: 'start_values', 'n' (steps), 'times' (n + 1 communication
+    points), 'rows' (indices of the recorded rows), and the set point arrays
+    'speed_setpoint', 'wob_setpoint', 'flow_rate'; 'step' the nominal step, which
+    the components advance by (the FMU by the grid's t_(k+1) - t_k, as fmpy).
+    """
     from .schedule import Schedule
 
     start_values = dict(start_values or {})
@@ -253,39 +273,73 @@ def simulate_system(start_values, stop_time, step_size=1e-3, topdrive=None, mud=
         if k_out < 1 or abs(ratio - k_out) > 1e-9 * ratio:
             raise ValueError(f"output_interval ({output_interval} s) must be a whole multiple of "
                              f"the step ({step_size} s)")
-    sp = schedule.sample(times)
-    speed_sp, wob_sp, flow = sp["speed_setpoint"], sp["wob_setpoint"], sp["flow_rate"]
-    # the FMU starts from the first set points (a steady start rotates at them)
-    start_values["drive_speed"] = float(speed_sp[0])
-    start_values["wob_setpoint"] = float(wob_sp[0])
-
-    slave = FmuSlave(start_values, fmu=fmu, start_time=start_time)
-    try:
-        return _loop(slave, n, times, k_out, speed_sp, wob_sp, flow, topdrive, mud, progress)
-    finally:
-        slave.close()
-
-
-def _loop(slave, n, times, k_out, speed_sp, wob_sp, flow, topdrive, mud, progress):
-    md = slave.md
-    out_real = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
-    out_bool = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Boolean"]
-    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
-    feedback = slave.real_port(list(_FEEDBACK))
-    driven = ["drive_torque" if topdrive is not None else "drive_speed", "wob_setpoint", "mud_torque"]
-    drive_port = slave.real_port(driven)
-    rec_real = slave.real_port(out_real + inputs)
-    rec_bool = slave.bool_port(out_bool)
-
     rows = list(range(0, n + 1, k_out))
     if rows[-1] != n:
         rows.append(n)
-    nrec = len(rows)
-    record = {name: np.empty(nrec) for name in out_real + inputs}
-    record.update({name: np.empty(nrec, dtype=bool) for name in out_bool})
-    record.update({name: np.zeros(nrec) for name in HARNESS_SIGNALS})
-    real_columns = [record[name] for name in out_real + inputs]
-    bool_columns = [record[name] for name in out_bool]
+    plan = {"n": n, "step": step_size, "times": times, "rows": rows, **schedule.sample(times)}
+    # the FMU starts from the first set points (a steady start rotates at them)
+    start_values["drive_speed"] = float(plan["speed_setpoint"][0])
+    start_values["wob_setpoint"] = float(plan["wob_setpoint"][0])
+    plan["start_values"] = start_values
+    return plan
+
+
+class Recorder:
+    """Rows of a master result: every FMU output and input plus the harness signals."""
+
+    def __init__(self, slave, rows, times):
+        md = slave.md
+        self.out_real = [v.name for v in md.modelVariables
+                         if v.causality == "output" and v.type == "Real"]
+        self.out_bool = [v.name for v in md.modelVariables
+                         if v.causality == "output" and v.type == "Boolean"]
+        self.inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+        self.slave = slave
+        self.rows = list(rows)
+        self.times = times
+        self.rec_real = slave.real_port(self.out_real + self.inputs)
+        self.rec_bool = slave.bool_port(self.out_bool)
+        nrec = len(self.rows)
+        self.record = {name: np.empty(nrec) for name in self.out_real + self.inputs}
+        self.record.update({name: np.empty(nrec, dtype=bool) for name in self.out_bool})
+        self.record.update({name: np.zeros(nrec) for name in HARNESS_SIGNALS})
+        self._real = [self.record[name] for name in self.out_real + self.inputs]
+        self._bool = [self.record[name] for name in self.out_bool]
+        self.next = 0  # index into rows
+
+    def due(self, k):
+        return self.next < len(self.rows) and k == self.rows[self.next]
+
+    def take(self, signals):
+        """Record the FMU's current values and ``signals`` (dict) as the next row."""
+        r = self.next
+        for col, v in zip(self._real, self.slave.read(self.rec_real)):
+            col[r] = v
+        for col, v in zip(self._bool, self.slave.read_bool(self.rec_bool)):
+            col[r] = bool(v)
+        for name, v in signals.items():
+            self.record[name][r] = v
+        self.next += 1
+
+    def result(self, count=None):
+        """The structured array of the rows taken (the first ``count`` if given)."""
+        count = self.next if count is None else count
+        names = self.out_real + self.out_bool + self.inputs + list(HARNESS_SIGNALS)
+        dtype = [("time", float)] + [(name, self.record[name].dtype) for name in names]
+        out = np.empty(count, dtype=dtype)
+        out["time"] = self.times[self.rows[:count]]
+        for name in names:
+            out[name] = self.record[name][:count]
+        return out
+
+
+def _loop(slave, plan, topdrive, mud, progress):
+    n, times = plan["n"], plan["times"]
+    speed_sp, wob_sp, flow = plan["speed_setpoint"], plan["wob_setpoint"], plan["flow_rate"]
+    feedback = slave.real_port(list(_FEEDBACK))
+    driven = ["drive_torque" if topdrive is not None else "drive_speed", "wob_setpoint", "mud_torque"]
+    drive_port = slave.real_port(driven)
+    rec = Recorder(slave, plan["rows"], times)
 
     y = slave.read(feedback)
     ws, ts, wb = y[0], y[1], y[2]
@@ -302,37 +356,30 @@ def _loop(slave, n, times, k_out, speed_sp, wob_sp, flow, topdrive, mud, progres
     gc_was_enabled = gc.isenabled()
     gc.disable()  # no collector pauses inside the loop (few objects are made)
     values = drive_port[1]
+    t = times[0]
     try:
-        r = 0
         for k in range(n + 1):
             t = times[k]
             values[0] = td["drive_torque"] if td is not None else speed_sp[k]
             values[1] = wob_sp[k]
             values[2] = mu["mud_torque"] if mu is not None else 0.0
             slave.write(drive_port)  # before recording: the row shows the inputs applied
-            if k == rows[r]:
-                rv = slave.read(rec_real)
-                for col, v in zip(real_columns, rv):
-                    col[r] = v
-                bv = slave.read_bool(rec_bool)
-                for col, v in zip(bool_columns, bv):
-                    col[r] = bool(v)
-                record["speed_setpoint"][r] = speed_sp[k]
-                record["flow_rate"][r] = flow[k]
+            if rec.due(k):
+                signals = {"speed_setpoint": speed_sp[k], "flow_rate": flow[k]}
                 if td is not None:
-                    record["torque_command"][r] = td["torque_command"]
-                    record["motor_torque"][r] = td["motor_torque"]
-                    record["speed_reference"][r] = td["speed_reference"]
-                r += 1
+                    signals.update(torque_command=td["torque_command"],
+                                   motor_torque=td["motor_torque"],
+                                   speed_reference=td["speed_reference"])
+                rec.take(signals)
             if k == n:
                 break
-            h = times[k + 1] - t
+            h = plan["step"]
             if td is not None:
                 td = topdrive.step(t, h, {"speed_setpoint": speed_sp[k], "surface_speed": ws,
                                           "surface_torque": ts})
             if mu is not None:
                 mu = mud.step(t, h, {"bit_speed": wb, "flow_rate": flow[k]})
-            slave.do_step(t, h)
+            slave.do_step(t, times[k + 1] - t)
             y = slave.read(feedback)
             ws, ts, wb = y[0], y[1], y[2]
             if bar is not None and k % 1000 == 999:
@@ -344,11 +391,4 @@ def _loop(slave, n, times, k_out, speed_sp, wob_sp, flow, topdrive, mud, progres
             gc.enable()
         if bar is not None:
             bar.close()
-
-    names = ["time"] + out_real + out_bool + inputs + list(HARNESS_SIGNALS)
-    dtype = [("time", float)] + [(name, record[name].dtype) for name in names[1:]]
-    result = np.empty(nrec, dtype=dtype)
-    result["time"] = times[rows]
-    for name in names[1:]:
-        result[name] = record[name]
-    return result
+    return rec.result()
