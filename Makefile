@@ -4,6 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 BUILD ?= _build
 FMU ?= dist/Drillstring.fmu
+TOPDRIVE_FMU ?= $(dir $(FMU))TopDrive.fmu
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind
 
 .PHONY: all setup system-packages fmu demo test bench clean
@@ -35,6 +36,7 @@ fmu: setup
 	  -DPython3_EXECUTABLE=$(CURDIR)/$(PY) -DCMAKE_BUILD_TYPE=Release > $(BUILD)/cmake.log || (cat $(BUILD)/cmake.log; exit 1)
 	cmake --build $(BUILD)/cmake -j2
 	$(PY) build/package_fmu.py $(BUILD)/fmu $(FMU)
+	$(PY) build/package_fmu.py --documentation fmu-src/topdrive/documentation $(BUILD)/cmake/fmus/TopDrive $(TOPDRIVE_FMU)
 
 demo: fmu
 	$(VENV)/bin/drillsim demo --out out/demo

@@ -53,3 +53,8 @@ endfunction()
 
 file(GLOB_RECURSE DRILLSTRING_SOURCES "${ROOT}/fmu-src/models/*.c" "${ROOT}/fmu-src/bitlaws/*.c")
 add_fmu(Drillstring "${ROOT}/modelDescription" ${DRILLSTRING_SOURCES})
+
+# The top drive (controller + motor) for the Drillstring's torque mode: the same FMI
+# layer, its own model and registry (not fmu-src/models/registry.c).
+file(GLOB TOPDRIVE_SOURCES "${ROOT}/fmu-src/topdrive/*.c")
+add_fmu(TopDrive "${ROOT}/modelDescription/topdrive" ${TOPDRIVE_SOURCES})

@@ -28,6 +28,7 @@ HERE = Path(__file__).resolve().parent
 # FMU name -> (folder with variables/*.csv and types.csv, description)
 FMUS = {
     "Drillstring": (HERE, "Drillstring stick-slip dynamics (DLPM, finite-element and lumped models) integrated with CVODE"),
+    "TopDrive": (HERE / "topdrive", "Top drive for the Drillstring FMU's torque mode: speed controller (stiff PI, SoftTorque, Z-Torque) and motor torque and rate limits"),
 }
 
 # unit -> (base-unit exponents, [(displayUnit, factor, offset)])
@@ -45,6 +46,8 @@ UNITS = {
     "s": ({"s": 1}, []),
     "N": ({"kg": 1, "m": 1, "s": -2}, [("kN", 1e-3, 0.0)]),
     "N.m": ({"kg": 1, "m": 2, "s": -2}, [("kN.m", 1e-3, 0.0)]),
+    "N.m/rad": ({"kg": 1, "m": 2, "s": -2, "rad": -1}, []),
+    "N.m/s": ({"kg": 1, "m": 2, "s": -3}, [("kN.m/s", 1e-3, 0.0)]),
     "N/m": ({"kg": 1, "s": -2}, [("kN/m", 1e-3, 0.0)]),
     "N.s/m": ({"kg": 1, "s": -1}, []),
     "kg": ({"kg": 1}, []),

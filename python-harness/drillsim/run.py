@@ -81,7 +81,8 @@ def format_tuning(tuning):
     return lines
 
 
-def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, quiet=False):
+def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, quiet=False,
+             topdrive_fmu=None):
     """Run a scenario file; write result.csv, time_history.png, phase.png in out_dir.
 
     Returns a dict: 'result', 'indices', 'built', 'files' (list of Path),
@@ -99,7 +100,8 @@ def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, qu
     fmu = Path(fmu) if fmu is not None else default_fmu_path()
     out = Path(out_dir)
     t0 = time.perf_counter()
-    result, built = run_scenario(scenario, fmu=fmu, progress=progress, stop_time=stop_time)
+    result, built = run_scenario(scenario, fmu=fmu, progress=progress, stop_time=stop_time,
+                                 topdrive_fmu=topdrive_fmu)
     elapsed = time.perf_counter() - t0
     t_end = float(result["time"][-1])
     transient = min(scenario.transient, 0.5 * t_end)
@@ -112,7 +114,8 @@ def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, qu
     files.append(plot_phase(result, out / "phase.png", transient=transient, title=title))
     if not quiet:
         print(f"scenario {scenario.source}: {scenario.title}")
-        print(f"  controller {scenario.controller_type}, mud {scenario.mud_model}, "
+        where = "" if topdrive_fmu is None else " (in the TopDrive FMU)"
+        print(f"  controller {scenario.controller_type}{where}, mud {scenario.mud_model}, "
               f"{t_end:g} s at {scenario.step:g} s steps ({elapsed:.1f} s wall)")
         print("\n".join(format_tuning(built["tuning"])))
         print(format_report(ix, transient))
@@ -123,7 +126,7 @@ def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, qu
 
 def _cmd(args):
     run_file(args.scenario, args.out, fmu=args.fmu, progress=not args.no_progress,
-             stop_time=args.stop_time)
+             stop_time=args.stop_time, topdrive_fmu=args.topdrive_fmu)
     return 0
 
 
@@ -139,6 +142,10 @@ def add_cli(sub):
                    help="override the scenario's stop_time [s] (a whole number of steps)")
     p.add_argument("--fmu", metavar="FILE", default=None,
                    help="Drillstring FMU (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
+    p.add_argument("--topdrive-fmu", metavar="FILE", nargs="?", const=True, default=None,
+                   help="run the controller and drive in the TopDrive FMU (FMU-to-FMU coupling) "
+                        "instead of the Python classes; FILE default: $DRILLSIM_TOPDRIVE_FMU or "
+                        "TopDrive.fmu next to the Drillstring FMU")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd)
     return p

@@ -363,16 +363,28 @@ def load_scenario(path):
     return Scenario(data, str(path), path)
 
 
-def run_scenario(scenario, fmu=None, progress=False, stop_time=None):
+def run_scenario(scenario, fmu=None, progress=False, stop_time=None, topdrive_fmu=None):
     """Simulate a scenario with the harness master.
+
+    ``topdrive_fmu``: None to run the Python top drive, else the TopDrive FMU
+    file (True: the default one) to couple FMU to FMU instead.
 
     Returns (result, built): the structured result of
     :func:`drillsim.master.simulate_system` and the dict of :meth:`Scenario.build`.
     """
     from .master import simulate_system
     built = scenario.build(fmu)
-    result = simulate_system(built["start_values"], stop_time or scenario.stop_time,
-                             scenario.step, topdrive=built["topdrive"], mud=built["mud"],
-                             schedule=built["schedule"], output_interval=scenario.output_interval,
-                             fmu=fmu, progress=progress)
+    topdrive = built["topdrive"]
+    if topdrive_fmu is not None and topdrive is not None:
+        from .topdrive_fmu import FmuTopDrive
+        topdrive = FmuTopDrive.like(topdrive, fmu=None if topdrive_fmu is True else topdrive_fmu)
+    try:
+        result = simulate_system(built["start_values"], stop_time or scenario.stop_time,
+                                 scenario.step, topdrive=topdrive, mud=built["mud"],
+                                 schedule=built["schedule"],
+                                 output_interval=scenario.output_interval, fmu=fmu,
+                                 progress=progress)
+    finally:
+        if hasattr(topdrive, "close"):
+            topdrive.close()
     return result, built
