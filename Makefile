@@ -5,6 +5,7 @@ PY := $(VENV)/bin/python
 BUILD ?= _build
 FMU ?= dist/Drillstring.fmu
 TOPDRIVE_FMU ?= $(dir $(FMU))TopDrive.fmu
+SSP ?= examples/drilling_system.ssp
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind
 
 .PHONY: all setup system-packages fmu demo test bench clean
@@ -37,15 +38,17 @@ fmu: setup
 	cmake --build $(BUILD)/cmake -j2
 	$(PY) build/package_fmu.py $(BUILD)/fmu $(FMU)
 	$(PY) build/package_fmu.py --documentation fmu-src/topdrive/documentation $(BUILD)/cmake/fmus/TopDrive $(TOPDRIVE_FMU)
+	PYTHONPATH=python-harness $(PY) -m drillsim.ssp python-harness/examples/soft_torque.toml $(SSP) \
+	  --fmu $(FMU) --topdrive-fmu $(TOPDRIVE_FMU)
 
 demo: fmu
 	$(VENV)/bin/drillsim demo --out out/demo
 
 test: fmu
-	$(PY) -m pytest tests python-harness/tests -q
+	PYTHONPATH=python-harness $(PY) -m pytest tests python-harness/tests -q
 
 bench: fmu
 	$(PY) bench/run_bench.py
 
 clean:
-	rm -rf $(BUILD) dist out
+	rm -rf $(BUILD) dist out $(SSP)

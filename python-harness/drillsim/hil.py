@@ -462,7 +462,12 @@ example (two shells, or one with &):
   drillsim hil python-harness/examples/soft_torque.toml --rate 1000 \\
       --controller udp://127.0.0.1:47000 --duration 10 --out out/hil
 
-exit status: 0, or 3 when more than --max-miss of the steps missed their deadline."""
+On a shared machine, give both processes real-time priority (--realtime here
+and in udp_controller.py; SCHED_FIFO needs the privilege): at normal priority
+other processes' load shows up as deadline misses.
+
+exit status: 0, 1 when the run fails (no controller, bad URL), 3 when more
+than --max-miss of the steps missed their deadline."""
 
 
 def _cmd(args):
