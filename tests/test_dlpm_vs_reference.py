@@ -58,10 +58,10 @@ def test_fmu_trajectory_and_indices_match_numpy_reference(case):
     a, b = indices(ref, 5.0, t_end), indices(got, 5.0, t_end)
     print(case, "reference", a, "fmu", b)
     assert b["stuck_fraction"] > 0.05  # the case really is stick-slip
-    assert b["stuck_fraction"] == pytest.approx(a["stuck_fraction"], abs=0.02)
-    assert b["peak_bit_speed"] == pytest.approx(a["peak_bit_speed"], rel=0.02)
-    assert b["period"] == pytest.approx(a["period"], rel=0.02)
+    assert b["stuck_fraction"] == pytest.approx(a["stuck_fraction"], abs=0.005)
+    assert b["peak_bit_speed"] == pytest.approx(a["peak_bit_speed"], rel=0.005)
+    assert b["period"] == pytest.approx(a["period"], rel=0.005)
     # the first 40 s coincide sample by sample
     early = got["time"] <= 40.0
     rms = np.sqrt(np.mean((got["bit_speed"][early] - ref["bit_speed"][early]) ** 2))
-    assert rms < 0.02 * np.max(np.abs(ref["bit_speed"][early]))
+    assert rms < 0.005 * np.max(np.abs(ref["bit_speed"][early]))
