@@ -7,7 +7,16 @@
 typedef int (*SolverRhs)(double t, const double *y, double *ydot, void *user);
 typedef int (*SolverRoots)(double t, const double *y, double *g, void *user);
 
-typedef enum { SOLVER_ADAMS, SOLVER_BDF_DENSE, SOLVER_BDF_BAND } SolverMethod;
+/* SOLVER_BDF_USER: BDF whose Newton systems (I - gamma J) x = b the model solves
+ * itself (lin_setup / lin_solve), e.g. a second-order system with a mass matrix,
+ * where J = [0 I; -M^-1 K -M^-1 C] is dense but M + gamma C + gamma^2 K is banded. */
+typedef enum { SOLVER_ADAMS, SOLVER_BDF_DENSE, SOLVER_BDF_BAND, SOLVER_BDF_USER } SolverMethod;
+
+/* SOLVER_BDF_USER: prepare to solve with I - gamma J(t, y); 0 ok, > 0 recoverable
+ * failure (CVODE retries with a smaller step), < 0 fatal */
+typedef int (*SolverLinSetup)(double t, const double *y, double gamma, void *user);
+/* SOLVER_BDF_USER: b <- (I - gamma J)^-1 b with the gamma and J of the last setup */
+typedef int (*SolverLinSolve)(double *b, void *user);
 
 typedef struct {
     int n;                 /* number of states */
@@ -19,6 +28,8 @@ typedef struct {
     double max_step;       /* 0 = unlimited */
     SolverRhs rhs;
     SolverRoots roots;
+    SolverLinSetup lin_setup; /* SOLVER_BDF_USER */
+    SolverLinSolve lin_solve; /* SOLVER_BDF_USER */
     void *user;
 } SolverConfig;
 

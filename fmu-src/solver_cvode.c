@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -45,6 +46,59 @@ static int roots_adapter(realtype t, N_Vector y, realtype *g, void *data)
 {
     Solver *s = (Solver *)data;
     return s->config.roots(t, N_VGetArrayPointer(y), g, s->config.user);
+}
+
+/* ---- SOLVER_BDF_USER: a SUNLinearSolver that hands CVODE's Newton systems to the
+ * model.  CVLS calls linsys_adapter (with t, y and gamma) where it would form
+ * I - gamma J, then solves through user_ls_solve; the 1 x 1 matrix only satisfies
+ * CVLS's rule that a direct solver has one, it is never used. */
+
+static SUNLinearSolver_Type user_ls_type(SUNLinearSolver ls)
+{
+    (void)ls;
+    return SUNLINEARSOLVER_DIRECT;
+}
+
+static int user_ls_setup(SUNLinearSolver ls, SUNMatrix a)
+{
+    (void)ls, (void)a;
+    return SUNLS_SUCCESS;
+}
+
+static int user_ls_solve(SUNLinearSolver ls, SUNMatrix a, N_Vector x, N_Vector b, realtype tol)
+{
+    Solver *s = (Solver *)ls->content;
+    (void)a, (void)tol;
+    N_VScale(1.0, b, x);
+    return s->config.lin_solve(N_VGetArrayPointer(x), s->config.user) ? SUNLS_PACKAGE_FAIL_REC : SUNLS_SUCCESS;
+}
+
+static int user_ls_free(SUNLinearSolver ls)
+{
+    ls->content = NULL;
+    SUNLinSolFreeEmpty(ls);
+    return 0;
+}
+
+static int linsys_adapter(realtype t, N_Vector y, N_Vector fy, SUNMatrix a, booleantype jok, booleantype *jcur,
+                          realtype gamma, void *data, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
+{
+    Solver *s = (Solver *)data;
+    (void)fy, (void)a, (void)jok, (void)tmp1, (void)tmp2, (void)tmp3;
+    *jcur = SUNTRUE; /* the model re-evaluates its Jacobian at every setup */
+    return s->config.lin_setup(t, N_VGetArrayPointer(y), gamma, s->config.user);
+}
+
+static SUNLinearSolver user_linear_solver(Solver *s)
+{
+    SUNLinearSolver ls = SUNLinSolNewEmpty(s->context);
+    if (!ls) return NULL;
+    ls->content = s;
+    ls->ops->gettype = user_ls_type;
+    ls->ops->setup = user_ls_setup;
+    ls->ops->solve = user_ls_solve;
+    ls->ops->free = user_ls_free;
+    return ls;
 }
 
 static void error_handler(int code, const char *module, const char *function, char *msg, void *data)
@@ -106,9 +160,16 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
         if (!s->matrix) goto failed;
         s->linear = SUNLinSol_Band(s->y, s->matrix, s->context);
         break;
+    case SOLVER_BDF_USER:
+        s->matrix = SUNDenseMatrix(1, 1, s->context);
+        if (!s->matrix) goto failed;
+        s->linear = user_linear_solver(s);
+        break;
     }
     if (s->matrix && (!s->linear || check(s, CVodeSetLinearSolver(s->cvode, s->linear, s->matrix),
                                           "CVodeSetLinearSolver")))
+        goto failed;
+    if (config->method == SOLVER_BDF_USER && check(s, CVodeSetLinSysFn(s->cvode, linsys_adapter), "CVodeSetLinSysFn"))
         goto failed;
     if (config->nroots > 0) {
         if (check(s, CVodeRootInit(s->cvode, config->nroots, roots_adapter), "CVodeRootInit")) goto failed;

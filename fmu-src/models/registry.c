@@ -4,11 +4,13 @@
 #include "../instance.h"
 
 extern const ModelOps DLPM_MODEL;
+extern const ModelOps FE_MODEL;
 
 const ModelOps *model_ops(const Instance *inst)
 {
     switch ((int)V(inst, model)) {
     case ModelKind_dlpm: return &DLPM_MODEL;
+    case ModelKind_fe: return &FE_MODEL;
     default: return NULL;
     }
 }

@@ -1,0 +1,1155 @@
+/* FE: the finite-element drillstring of Bashmal (2004), thesis chapters 3-5.
+ *
+ * Mesh: fe_pipe_elements over the drill pipe, fe_collar_elements over the collar,
+ * two-node rotating shaft elements (fe_element.c), node 0 at the top.  Boundary
+ * conditions of the thesis: the top node is clamped laterally and driven in
+ * rotation by the table (speed mode: prescribed by drive_speed; torque mode: a free
+ * node carrying the drive inertia and damping) and axially by the hook
+ * (hook_speed); the lateral displacements are locked at the bit, at the node
+ * nearest the neutral point and at the nodes nearest the stabilizers.
+ *
+ * Coordinates are deviations from the static equilibrium under gravity and the
+ * static WOB (wob_setpoint at initialization), which also sets the neutral point
+ * and the axial force of the gravitational stiffening.  The torsion angles are
+ * measured from the top's prescribed rotation (speed mode) and the axial
+ * displacements from the hook's, so the free system has no rigid-body motion and a
+ * reduced modal basis needs no static correction; a jump in a held drive or hook
+ * speed is an impulse on the free DOFs (consistent mass).
+ *
+ * Equations M q'' + Omega G q' + K q = f(t, q, q') + coupling(q, q', q''), in first-order
+ * form [q, q'] for CVODE's BDF.  CVODE's Newton systems are solved through
+ * M + gamma C + gamma^2 K (banded; dense modal in reduced order), with C the
+ * gyroscopic matrix plus the bit law's and the dampers' slopes, so the dense
+ * M^-1 K never appears (solver.h SOLVER_BDF_USER).  The coupling's acceleration
+ * term Me(q) q'' (Me of order theta ~ 1e-3 of M) is applied to first order.
+ *
+ * Bit laws: tanh_rational (thesis eq. 4.12-4.13) with the WOB law of eq. 4.11,
+ * W = W0 + kf x0 (1 - sin theta_bit), W0 = wob_setpoint; karnopp_stribeck is
+ * smoothed (thesis section 4.4): T = R W [mu_c + (mu_s - mu_c) exp(-gamma |w|)]
+ * tanh(w / karnopp_band).  With consistent masses a stick constraint on the bit
+ * would couple every DOF through M at each switch; the smoothing keeps the
+ * integration free of restarts, and stuck = |w_bit| < karnopp_band. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../bitlaws/friction.h"
+#include "../instance.h"
+#include "../serialize.h"
+#include "../solver.h"
+#include "fe_element.h"
+#include "fe_linalg.h"
+
+#define PI 3.141592653589793
+#define GRAVITY 9.81
+#define NE FE_ELEMENT_DOFS
+#define MAX_STABILIZERS 4
+#ifndef ATOL_FACTOR
+#define ATOL_FACTOR 1.0
+#endif
+
+enum { FAMILY_AXIAL, FAMILY_TORSION, FAMILY_BENDING, FAMILIES };
+
+typedef struct {
+    Instance *inst;
+    /* mesh */
+    int ne, nn;
+    FeElement *el;
+    FeMaterial mat;
+    double *me, *ke, *ge;      /* element matrices, 144 each */
+    int *free_of;              /* global dof -> free index or -1 */
+    int n, bw;                 /* free dofs, half bandwidth */
+    int bit_phi, bit_u, top_phi; /* free indices; top_phi = -1 in speed mode */
+    int *family[FAMILIES], family_n[FAMILIES];
+    double *M, *K, *G;         /* band n x (2 bw + 1) */
+    double *Mlu;               /* LU of M */
+    double weight, neutral_height;
+    double mass_family[FAMILIES];
+    /* reduced order */
+    int nm;                    /* modal coordinates, 0 = full order */
+    double *phi, *lambda;      /* n x nm (mass-normalized), nm */
+    double *Gm;                /* nm x nm: Phi^T G Phi */
+    double *phi_bit, *phi_top; /* rows of Phi at bit_phi, top_phi */
+    /* Newton system */
+    double *A;                 /* band (full) or dense (reduced) */
+    int *pivot;
+    double gamma;
+    /* drive, bit and inputs */
+    int torque_mode, coupling;
+    double jb, cb, jd, cd;
+    Friction friction;
+    double kf, x0, peak_speed;
+    int peak_known;
+    double omega_ref, theta_ref; /* speed mode: held table speed and top angle at t_comm */
+    double hook_v, hook_u;       /* held hook speed and hook displacement at t_comm */
+    double wob_static, wob_in, mud, drive_torque;
+    double omega_bending;        /* table speed of the bending frequencies */
+    int bending_done;
+    double bending[6];
+    /* state */
+    Solver *solver;
+    int ns;                      /* CVODE states: 2 n or 2 nm */
+    double *y;                   /* at t_comm */
+    double t_comm;
+    /* work */
+    double *x, *v, *a, *f, *r, *tmp, *yd;
+} Fe;
+
+/* ---- small helpers ------------------------------------------------------------------ */
+
+static int require(Instance *inst, int ok, const char *fmt, ...)
+#ifdef __GNUC__
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+static int require(Instance *inst, int ok, const char *fmt, ...)
+{
+    char message[512];
+    va_list args;
+    if (ok) return 0;
+    va_start(args, fmt);
+    vsnprintf(message, sizeof message, fmt, args);
+    va_end(args);
+    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2ExitInitializationMode: %s", message);
+    return 1;
+}
+
+static double *zeros(size_t n) { return (double *)calloc(n ? n : 1, sizeof(double)); }
+
+static int family_of(int local) { return local == FE_U ? FAMILY_AXIAL : local == FE_PHI ? FAMILY_TORSION : FAMILY_BENDING; }
+
+static double polar_of(double od, double id) { return PI / 32.0 * (pow(od, 4) - pow(id, 4)); }
+
+/* ---- bit laws ---------------------------------------------------------------------- */
+
+static double tanh_rational_f(const Friction *f, double w)
+{
+    return tanh(w) + f->alpha1 * w / (1.0 + f->alpha2 * w * w);
+}
+
+/* speed of the friction peak of the tanh_rational law (0 if the law only rises):
+ * below it the bit is on the sticking branch */
+static double peak_speed(const Friction *f)
+{
+    double w = 0.0, step = 1e-3, lo, hi;
+    int i;
+    if (f->law != FrictionLaw_tanh_rational) return 0.0;
+    while (w < 100.0 && tanh_rational_f(f, w + step) > tanh_rational_f(f, w)) w += step;
+    if (w >= 100.0) return 0.0;
+    lo = fmax(0.0, w - step), hi = w + step;
+    for (i = 0; i < 60; i++) { /* golden section on [lo, hi] */
+        double a = hi - 0.618033988749895 * (hi - lo), b = lo + 0.618033988749895 * (hi - lo);
+        if (tanh_rational_f(f, a) > tanh_rational_f(f, b)) hi = b;
+        else lo = a;
+    }
+    return 0.5 * (lo + hi);
+}
+
+static double wob_at(const Fe *m, double theta_bit)
+{
+    if (m->friction.law == FrictionLaw_tanh_rational) return m->wob_in + m->kf * m->x0 * (1.0 - sin(theta_bit));
+    return m->wob_in;
+}
+
+/* friction torque on the bit and its slope d/dw */
+static double bit_torque(const Fe *m, double wob, double w, double *slope)
+{
+    const Friction *f = &m->friction;
+    if (f->law == FrictionLaw_tanh_rational) {
+        double c = cosh(w), d = 1.0 + f->alpha2 * w * w;
+        if (slope) *slope = f->k * wob * (1.0 / (c * c) + f->alpha1 * (1.0 - f->alpha2 * w * w) / (d * d));
+        return f->k * wob * tanh_rational_f(f, w);
+    }
+    if (f->law == FrictionLaw_karnopp_stribeck) {
+        double e = exp(-f->decay * fabs(w)), mu = f->mu_coulomb + (f->mu_static - f->mu_coulomb) * e;
+        double th = tanh(w / f->band), ch = cosh(w / f->band);
+        if (slope)
+            *slope = f->radius * wob *
+                     (-f->decay * (f->mu_static - f->mu_coulomb) * e * (w >= 0 ? 1 : -1) * th + mu / (ch * ch * f->band));
+        return f->radius * wob * mu * th;
+    }
+    if (slope) *slope = 0.0;
+    return 0.0;
+}
+
+static int is_stuck(const Fe *m, double w)
+{
+    if (m->friction.law == FrictionLaw_karnopp_stribeck) return fabs(w) < m->friction.band;
+    if (m->friction.law == FrictionLaw_tanh_rational) return fabs(w) < m->peak_speed;
+    return 0;
+}
+
+/* ---- nodal state and forces ---------------------------------------------------------- */
+
+static double reference_angle(const Fe *m, double t) { return m->theta_ref + m->omega_ref * (t - m->t_comm); }
+
+/* nodal displacements and velocities of the free DOFs from the CVODE state */
+static void nodal(Fe *m, const double *y, double *x, double *v)
+{
+    int i, j;
+    if (!m->nm) {
+        memcpy(x, y, (size_t)m->n * sizeof *x);
+        memcpy(v, y + m->n, (size_t)m->n * sizeof *v);
+        return;
+    }
+    for (i = 0; i < m->n; i++) {
+        const double *row = m->phi + (size_t)i * (size_t)m->nm;
+        double sx = 0, sv = 0;
+        for (j = 0; j < m->nm; j++) sx += row[j] * y[j], sv += row[j] * y[m->nm + j];
+        x[i] = sx, v[i] = sv;
+    }
+}
+
+/* the element's displacements and velocities (absolute torsional and axial rates) */
+static void gather(const Fe *m, int e, const double *x, const double *v, double *q, double *qd)
+{
+    int j;
+    for (j = 0; j < NE; j++) {
+        int k = m->free_of[6 * e + j], local = j % FE_NODE_DOFS;
+        q[j] = k >= 0 ? x[k] : 0.0;
+        qd[j] = k >= 0 ? v[k] : 0.0;
+        if (local == FE_PHI) qd[j] += m->omega_ref;
+        if (local == FE_U) qd[j] += m->hook_v;
+    }
+}
+
+static int lateral_active(const Fe *m, const double *x, const double *v)
+{
+    int i;
+    for (i = 0; i < m->family_n[FAMILY_BENDING]; i++) {
+        int k = m->family[FAMILY_BENDING][i];
+        if (x[k] != 0.0 || v[k] != 0.0) return 1;
+    }
+    return 0;
+}
+
+static double gyro_speed(const Fe *m, const double *v) { return m->torque_mode ? v[m->top_phi] : m->omega_ref; }
+
+/* f = every force on the free DOFs except -K x: bit, drive, gyroscopic, coupling */
+static void nodal_forces(Fe *m, double t, const double *x, const double *v, double *f)
+{
+    double w_bit = m->omega_ref + v[m->bit_phi], theta_bit = reference_angle(m, t) + x[m->bit_phi];
+    double wob = wob_at(m, theta_bit), omega_g = gyro_speed(m, v);
+    int i, e, j;
+    band_matvec(m->n, m->bw, m->G, v, f);
+    for (i = 0; i < m->n; i++) f[i] *= -omega_g;
+    f[m->bit_phi] -= bit_torque(m, wob, w_bit, NULL) + m->cb * w_bit + m->mud;
+    f[m->bit_u] -= wob - m->wob_static;
+    if (m->torque_mode) f[m->top_phi] += m->drive_torque - m->cd * v[m->top_phi];
+    if (m->coupling && lateral_active(m, x, v))
+        for (e = 0; e < m->ne; e++) {
+            double q[NE], qd[NE], fe[NE] = {0};
+            gather(m, e, x, v, q, qd);
+            fe_element_coupling_force(&m->el[e], &m->mat, q, qd, omega_g, fe);
+            for (j = 0; j < NE; j++) {
+                int k = m->free_of[6 * e + j];
+                if (k >= 0) f[k] += fe[j];
+            }
+        }
+}
+
+/* out = Me(x) a over the free DOFs */
+static void coupling_mass(Fe *m, const double *x, const double *a, double *out)
+{
+    int e, j;
+    memset(out, 0, (size_t)m->n * sizeof *out);
+    for (e = 0; e < m->ne; e++) {
+        double q[NE], qa[NE], dummy[NE], o[NE] = {0};
+        gather(m, e, x, a, q, dummy);
+        for (j = 0; j < NE; j++) {
+            int k = m->free_of[6 * e + j];
+            qa[j] = k >= 0 ? a[k] : 0.0;
+        }
+        fe_element_coupling_mass(&m->el[e], &m->mat, q, qa, o);
+        for (j = 0; j < NE; j++) {
+            int k = m->free_of[6 * e + j];
+            if (k >= 0) out[k] += o[j];
+        }
+    }
+}
+
+/* project a nodal vector on the modes: out[nm] = Phi^T f */
+static void project(const Fe *m, const double *f, double *out)
+{
+    int i, j;
+    memset(out, 0, (size_t)m->nm * sizeof *out);
+    for (i = 0; i < m->n; i++) {
+        const double *row = m->phi + (size_t)i * (size_t)m->nm;
+        if (f[i] != 0.0)
+            for (j = 0; j < m->nm; j++) out[j] += row[j] * f[i];
+    }
+}
+
+static void expand(const Fe *m, const double *q, double *out)
+{
+    int i, j;
+    for (i = 0; i < m->n; i++) {
+        const double *row = m->phi + (size_t)i * (size_t)m->nm;
+        double s = 0;
+        for (j = 0; j < m->nm; j++) s += row[j] * q[j];
+        out[i] = s;
+    }
+}
+
+static int rhs(double t, const double *y, double *ydot, void *user)
+{
+    Fe *m = (Fe *)user;
+    int i, coupled;
+    nodal(m, y, m->x, m->v);
+    nodal_forces(m, t, m->x, m->v, m->f);
+    coupled = m->coupling && lateral_active(m, m->x, m->v);
+    if (!m->nm) {
+        double *acc = ydot + m->n;
+        memcpy(ydot, y + m->n, (size_t)m->n * sizeof *ydot);
+        band_matvec(m->n, m->bw, m->K, m->x, m->r);
+        for (i = 0; i < m->n; i++) acc[i] = m->f[i] - m->r[i];
+        band_lu_solve(m->n, m->bw, m->Mlu, acc);
+        if (coupled) {
+            coupling_mass(m, m->x, acc, m->tmp);
+            band_lu_solve(m->n, m->bw, m->Mlu, m->tmp);
+            for (i = 0; i < m->n; i++) acc[i] -= m->tmp[i];
+        }
+    } else {
+        double *acc = ydot + m->nm;
+        memcpy(ydot, y + m->nm, (size_t)m->nm * sizeof *ydot);
+        project(m, m->f, acc);
+        for (i = 0; i < m->nm; i++) acc[i] -= m->lambda[i] * y[i];
+        if (coupled) {
+            expand(m, acc, m->a);
+            coupling_mass(m, m->x, m->a, m->tmp);
+            project(m, m->tmp, m->r);
+            for (i = 0; i < m->nm; i++) acc[i] -= m->r[i];
+        }
+    }
+    for (i = 0; i < m->ns; i++)
+        if (!isfinite(ydot[i])) return 1; /* recoverable: CVODE retries with a smaller step */
+    return 0;
+}
+
+/* ---- Newton systems: (I - gamma J) d = b through M + gamma C + gamma^2 K ----------------- */
+
+static int lin_setup(double t, const double *y, double gamma, void *user)
+{
+    Fe *m = (Fe *)user;
+    double w_bit, wob, slope, omega_g;
+    int i, j;
+    (void)t;
+    nodal(m, y, m->x, m->v);
+    w_bit = m->omega_ref + m->v[m->bit_phi];
+    wob = wob_at(m, reference_angle(m, t) + m->x[m->bit_phi]);
+    bit_torque(m, wob, w_bit, &slope);
+    slope += m->cb;
+    omega_g = gyro_speed(m, m->v);
+    m->gamma = gamma;
+    if (!m->nm) {
+        size_t total = (size_t)m->n * (size_t)(2 * m->bw + 1);
+        size_t k;
+        for (k = 0; k < total; k++) m->A[k] = m->M[k] + gamma * omega_g * m->G[k] + gamma * gamma * m->K[k];
+        BAND_AT(m->A, m->bw, m->bit_phi, m->bit_phi) += gamma * slope;
+        if (m->torque_mode) BAND_AT(m->A, m->bw, m->top_phi, m->top_phi) += gamma * m->cd;
+        return band_lu(m->n, m->bw, m->A) ? 1 : 0;
+    }
+    for (i = 0; i < m->nm; i++)
+        for (j = 0; j < m->nm; j++) {
+            double c = omega_g * m->Gm[i * m->nm + j] + slope * m->phi_bit[i] * m->phi_bit[j];
+            if (m->torque_mode) c += m->cd * m->phi_top[i] * m->phi_top[j];
+            m->A[i * m->nm + j] = (i == j ? 1.0 + gamma * gamma * m->lambda[i] : 0.0) + gamma * c;
+        }
+    return dense_lu(m->nm, m->A, m->pivot) ? 1 : 0;
+}
+
+static int lin_solve(double *b, void *user)
+{
+    Fe *m = (Fe *)user;
+    double g = m->gamma;
+    int i;
+    if (!m->nm) {
+        double *b1 = b, *b2 = b + m->n;
+        band_matvec(m->n, m->bw, m->M, b2, m->r);
+        band_matvec(m->n, m->bw, m->K, b1, m->tmp);
+        for (i = 0; i < m->n; i++) b2[i] = m->r[i] - g * m->tmp[i];
+        band_lu_solve(m->n, m->bw, m->A, b2);
+        for (i = 0; i < m->n; i++) b1[i] += g * b2[i];
+    } else {
+        double *b1 = b, *b2 = b + m->nm;
+        for (i = 0; i < m->nm; i++) b2[i] -= g * m->lambda[i] * b1[i];
+        dense_lu_solve(m->nm, m->A, m->pivot, b2);
+        for (i = 0; i < m->nm; i++) b1[i] += g * b2[i];
+    }
+    return 0;
+}
+
+/* ---- outputs ----------------------------------------------------------------------- */
+
+/* reaction at a constrained DOF of the top node: row of M a + K x of element 0 */
+static double top_reaction(const Fe *m, int local, const double *x, const double *a)
+{
+    double s = 0;
+    int j;
+    for (j = 0; j < NE; j++) {
+        int k = m->free_of[j];
+        if (k >= 0) s += m->me[local * NE + j] * a[k] + m->ke[local * NE + j] * x[k];
+    }
+    return s;
+}
+
+static void fill_outputs(Fe *m, Instance *inst, double t)
+{
+    double theta_bit, w_bit, wob, max_lat = 0.0;
+    int node;
+    rhs(t, m->y, m->yd, m);
+    nodal(m, m->y, m->x, m->v);
+    if (m->nm) expand(m, m->yd + m->nm, m->a);
+    else memcpy(m->a, m->yd + m->n, (size_t)m->n * sizeof *m->a);
+    theta_bit = m->theta_ref + m->x[m->bit_phi];
+    w_bit = m->omega_ref + m->v[m->bit_phi];
+    wob = wob_at(m, theta_bit);
+    V(inst, bit_speed) = w_bit;
+    V(inst, bit_angle) = theta_bit;
+    V(inst, wob) = wob;
+    V(inst, tob) = bit_torque(m, wob, w_bit, NULL);
+    V(inst, stuck) = is_stuck(m, w_bit);
+    if (m->torque_mode) {
+        double w_top = m->v[m->top_phi];
+        V(inst, surface_speed) = w_top;
+        V(inst, surface_torque) = m->drive_torque - m->cd * w_top - m->jd * m->a[m->top_phi];
+        V(inst, twist) = m->x[m->top_phi] - m->x[m->bit_phi];
+    } else {
+        V(inst, surface_speed) = m->omega_ref;
+        V(inst, surface_torque) = top_reaction(m, FE_PHI, m->x, m->a);
+        V(inst, twist) = -m->x[m->bit_phi];
+    }
+    V(inst, bit_depth) = m->hook_u + m->x[m->bit_u];
+    V(inst, rop) = m->hook_v + m->v[m->bit_u];
+    V(inst, hook_load) = m->weight - m->wob_static - top_reaction(m, FE_U, m->x, m->a);
+    V(inst, depth_of_cut) = m->friction.law == FrictionLaw_tanh_rational ? m->x0 * (1.0 - sin(theta_bit)) : 0.0;
+    V(inst, bit_bounce) = 0.0;
+    for (node = 0; node < m->nn; node++) {
+        int kv = m->free_of[6 * node + FE_V], kw = m->free_of[6 * node + FE_W];
+        double dv = kv >= 0 ? m->x[kv] : 0.0, dw = kw >= 0 ? m->x[kw] : 0.0;
+        max_lat = fmax(max_lat, hypot(dv, dw));
+    }
+    V(inst, lateral_max) = max_lat;
+}
+
+/* kinetic + strain energy of the string (and the drive in torque mode) at t_comm */
+static double stored_energy(Fe *m)
+{
+    double e = 0.0, w_bit;
+    int el, i, j;
+    nodal(m, m->y, m->x, m->v);
+    for (el = 0; el < m->ne; el++) {
+        double q[NE], qd[NE];
+        gather(m, el, m->x, m->v, q, qd);
+        for (i = 0; i < NE; i++)
+            for (j = 0; j < NE; j++)
+                e += 0.5 * (m->me[(size_t)el * NE * NE + i * NE + j] * qd[i] * qd[j] +
+                            m->ke[(size_t)el * NE * NE + i * NE + j] * q[i] * q[j]);
+        if (m->coupling) e += fe_element_coupling_energy(&m->el[el], &m->mat, q, qd);
+    }
+    w_bit = m->omega_ref + m->v[m->bit_phi];
+    e += 0.5 * m->jb * w_bit * w_bit;
+    if (m->torque_mode) e += 0.5 * m->jd * m->v[m->top_phi] * m->v[m->top_phi];
+    return e;
+}
+
+/* ---- eigenproblems ----------------------------------------------------------------- */
+
+/* dense copy of the band matrix b restricted to the free DOFs idx[0..k-1] */
+static void sub_block(const Fe *m, const double *b, const int *idx, int k, double *out)
+{
+    int i, j;
+    for (i = 0; i < k; i++)
+        for (j = 0; j < k; j++) {
+            int d = idx[i] - idx[j];
+            out[i * k + j] = (d <= m->bw && d >= -m->bw) ? BAND_AT(b, m->bw, idx[i], idx[j]) : 0.0;
+        }
+}
+
+/* lowest natural frequencies of a family (idx) into omega[0..count-1] */
+static int family_frequencies(Fe *m, const int *idx, int k, double *omega, int count)
+{
+    double *kk = zeros((size_t)k * k), *mm = zeros((size_t)k * k), *w = zeros((size_t)k);
+    int i, status = 3;
+    if (kk && mm && w) {
+        sub_block(m, m->K, idx, k, kk);
+        sub_block(m, m->M, idx, k, mm);
+        status = generalized_eigen(k, kk, mm, w, NULL);
+        for (i = 0; i < count; i++) omega[i] = (status == 0 && i < k) ? sqrt(fmax(w[i], 0.0)) : 0.0;
+    }
+    free(kk), free(mm), free(w);
+    return status;
+}
+
+/* a <- L^-1 a, column by column (L lower triangular, k x k) */
+static void forward_columns(int k, const double *l, double *a)
+{
+    int i, j, q;
+    for (j = 0; j < k; j++)
+        for (i = 0; i < k; i++) {
+            double s = a[i * k + j];
+            for (q = 0; q < i; q++) s -= l[i * k + q] * a[q * k + j];
+            a[i * k + j] = s / l[i * k + i];
+        }
+}
+
+static void transpose(int k, const double *a, double *out)
+{
+    int i, j;
+    for (i = 0; i < k; i++)
+        for (j = 0; j < k; j++) out[j * k + i] = a[i * k + j];
+}
+
+/* Bending frequencies at table speed W: M x'' + W G x' + K x = 0 is A z' = H z with
+ * A = diag(K, M) and H = [0 K; -K -W G] skew, so S = L^-1 H L^-T (A = L L^T) is
+ * skew with eigenvalues +-i w and S^T S symmetric with each w^2 twice. */
+static int bending_frequencies(Fe *m)
+{
+    const int *idx = m->family[FAMILY_BENDING];
+    int k = m->family_n[FAMILY_BENDING], k2 = 2 * k, i, j, l, status = 3;
+    /* s (2k x 2k) doubles as k x k scratch before it holds S^T S */
+    double *lk = zeros((size_t)k * k), *lm = zeros((size_t)k * k), *b = zeros((size_t)k * k);
+    double *d = zeros((size_t)k * k), *s = zeros((size_t)k2 * k2), *w = zeros((size_t)k2);
+    if (!lk || !lm || !b || !d || !s || !w) goto done;
+    sub_block(m, m->K, idx, k, lk);
+    sub_block(m, m->M, idx, k, lm);
+    sub_block(m, m->G, idx, k, d);
+    status = 1;
+    if (dense_cholesky(k, lk) || dense_cholesky(k, lm)) goto done;
+    /* B = L_K^T L_M^-T (B^T = L_M^-1 L_K); D = -W L_M^-1 G L_M^-T = W L_M^-1 (L_M^-1 G)^T, G skew */
+    forward_columns(k, lm, lk);
+    transpose(k, lk, b);
+    forward_columns(k, lm, d);
+    transpose(k, d, s);
+    forward_columns(k, lm, s);
+    for (i = 0; i < k * k; i++) d[i] = m->omega_bending * s[i];
+    /* S^T S = [B B^T, -B D; -D^T B^T, B^T B + D^T D] */
+    for (i = 0; i < k; i++)
+        for (j = 0; j < k; j++) {
+            double bb = 0, btb = 0, bd = 0, dtd = 0;
+            for (l = 0; l < k; l++) {
+                bb += b[i * k + l] * b[j * k + l];
+                btb += b[l * k + i] * b[l * k + j];
+                bd += b[i * k + l] * d[l * k + j];
+                dtd += d[l * k + i] * d[l * k + j];
+            }
+            s[i * k2 + j] = bb;
+            s[(k + i) * k2 + k + j] = btb + dtd;
+            s[i * k2 + k + j] = -bd;
+            s[(k + j) * k2 + i] = -bd;
+        }
+    status = symmetric_eigen(k2, s, w, NULL) ? 2 : 0;
+    for (i = 0; i < 6; i++) m->bending[i] = (status == 0 && 2 * i < k2) ? sqrt(fmax(w[2 * i], 0.0)) : 0.0;
+done:
+    free(lk), free(lm), free(b), free(d), free(s), free(w);
+    m->bending_done = 1;
+    return status;
+}
+
+/* Reduced order: the nf lowest modes of each family (bending: 2 nf, both planes). */
+static int build_modes(Fe *m, int nf)
+{
+    int fam, col = 0, i, j, l;
+    int want[FAMILIES] = {nf, nf, 2 * nf};
+    m->nm = want[0] + want[1] + want[2];
+    m->phi = zeros((size_t)m->n * m->nm);
+    m->lambda = zeros((size_t)m->nm);
+    m->Gm = zeros((size_t)m->nm * m->nm);
+    m->phi_bit = zeros((size_t)m->nm);
+    m->phi_top = zeros((size_t)m->nm);
+    if (!m->phi || !m->lambda || !m->Gm || !m->phi_bit || !m->phi_top) return 1;
+    for (fam = 0; fam < FAMILIES; fam++) {
+        int k = m->family_n[fam], status;
+        const int *idx = m->family[fam];
+        double *kk = zeros((size_t)k * k), *mm = zeros((size_t)k * k), *w = zeros((size_t)k), *z = zeros((size_t)k * k);
+        if (!kk || !mm || !w || !z) {
+            free(kk), free(mm), free(w), free(z);
+            return 1;
+        }
+        sub_block(m, m->K, idx, k, kk);
+        sub_block(m, m->M, idx, k, mm);
+        status = generalized_eigen(k, kk, mm, w, z);
+        for (j = 0; j < want[fam] && status == 0; j++, col++) {
+            m->lambda[col] = fmax(w[j], 0.0);
+            for (i = 0; i < k; i++) m->phi[(size_t)idx[i] * m->nm + col] = z[i * k + j];
+        }
+        free(kk), free(mm), free(w), free(z);
+        if (status) {
+            instance_log(m->inst, fmi2Error, LOG_STATUS_ERROR, "fe: the modal analysis failed (code %d)", status);
+            return 1;
+        }
+    }
+    for (j = 0; j < m->nm; j++) {
+        m->phi_bit[j] = m->phi[(size_t)m->bit_phi * m->nm + j];
+        if (m->torque_mode) m->phi_top[j] = m->phi[(size_t)m->top_phi * m->nm + j];
+    }
+    /* Gm = Phi^T G Phi */
+    for (i = 0; i < m->nm; i++) {
+        for (l = 0; l < m->n; l++) m->tmp[l] = m->phi[(size_t)l * m->nm + i];
+        band_matvec(m->n, m->bw, m->G, m->tmp, m->r);
+        project(m, m->r, m->Gm + (size_t)i * m->nm); /* row i of Gm^T */
+    }
+    for (i = 0; i < m->nm; i++)
+        for (j = 0; j < i; j++) {
+            double t = m->Gm[i * m->nm + j];
+            m->Gm[i * m->nm + j] = m->Gm[j * m->nm + i];
+            m->Gm[j * m->nm + i] = t;
+        }
+    return 0;
+}
+
+/* ---- mesh and assembly ----------------------------------------------------------------- */
+
+static int nearest_node(const Fe *m, double depth)
+{
+    double s = 0.0, best = fabs(depth);
+    int e, node = 0;
+    for (e = 0; e < m->ne; e++) {
+        s += m->el[e].length;
+        if (fabs(s - depth) < best) best = fabs(s - depth), node = e + 1;
+    }
+    return node;
+}
+
+static int build_mesh(Fe *m, Instance *inst)
+{
+    int np = (int)V(inst, fe_pipe_elements), nc = V(inst, collar_length) > 0 ? (int)V(inst, fe_collar_elements) : 0;
+    double rho = V(inst, density), length = V(inst, pipe_length) + (nc ? V(inst, collar_length) : 0.0);
+    double below = 0.0, h = 0.0;
+    int e, i, j, *locked, s, f;
+    m->ne = np + nc;
+    m->nn = m->ne + 1;
+    m->el = (FeElement *)calloc((size_t)m->ne, sizeof *m->el);
+    m->free_of = (int *)calloc((size_t)(6 * m->nn), sizeof *m->free_of);
+    locked = (int *)calloc((size_t)m->nn, sizeof *locked);
+    for (f = 0; f < FAMILIES; f++) m->family[f] = (int *)calloc((size_t)(6 * m->nn), sizeof(int));
+    if (!m->el || !m->free_of || !locked || !m->family[0] || !m->family[1] || !m->family[2]) {
+        free(locked);
+        return 1;
+    }
+    for (e = 0; e < m->ne; e++) {
+        int collar = e >= np;
+        double od = collar ? V(inst, collar_od) : V(inst, pipe_od), id = collar ? V(inst, collar_id) : V(inst, pipe_id);
+        FeElement *el = &m->el[e];
+        el->length = collar ? V(inst, collar_length) / nc : V(inst, pipe_length) / np;
+        el->area = PI / 4.0 * (od * od - id * id);
+        el->inertia = PI / 64.0 * (pow(od, 4) - pow(id, 4));
+        el->polar = polar_of(od, id);
+        m->weight += rho * GRAVITY * el->area * el->length;
+    }
+    /* static axial force from the bit up: weight below minus the static WOB */
+    m->wob_static = V(inst, wob_setpoint);
+    m->neutral_height = -1.0;
+    for (e = m->ne - 1; e >= 0; e--) {
+        FeElement *el = &m->el[e];
+        double w = rho * GRAVITY * el->area * el->length;
+        el->tension_bottom = below - m->wob_static;
+        el->tension_top = below + w - m->wob_static;
+        if (m->neutral_height < 0 && el->tension_top >= 0)
+            m->neutral_height = el->tension_bottom >= 0 ? h : h + (m->wob_static - below) / (w / el->length);
+        below += w;
+        h += el->length;
+    }
+    if (m->neutral_height < 0) m->neutral_height = length; /* all in compression */
+    m->mat.density = rho, m->mat.youngs = V(inst, youngs_modulus), m->mat.shear = V(inst, shear_modulus);
+
+    /* lateral locks: bit, neutral point, stabilizers */
+    locked[m->nn - 1] = 1;
+    locked[nearest_node(m, length - m->neutral_height)] = 1;
+    for (s = 0; s < MAX_STABILIZERS; s++) {
+        double height = inst->values[VR_stabilizer_1_height + s];
+        if (height > 0) locked[nearest_node(m, length - height)] = 1;
+    }
+    m->n = 0;
+    for (i = 0; i < m->nn; i++)
+        for (j = 0; j < FE_NODE_DOFS; j++) {
+            int fixed = 0;
+            if (i == 0) fixed = !(j == FE_PHI && m->torque_mode);
+            else if (locked[i] && (j == FE_V || j == FE_W)) fixed = 1;
+            m->free_of[6 * i + j] = fixed ? -1 : m->n++;
+            if (!fixed) {
+                f = family_of(j);
+                m->family[f][m->family_n[f]++] = m->free_of[6 * i + j];
+            }
+        }
+    free(locked);
+    m->bw = 0;
+    for (e = 0; e < m->ne; e++) {
+        int lo = m->n, hi = -1;
+        for (j = 0; j < NE; j++) {
+            int k = m->free_of[6 * e + j];
+            if (k < 0) continue;
+            if (k < lo) lo = k;
+            if (k > hi) hi = k;
+        }
+        if (hi - lo > m->bw) m->bw = hi - lo;
+    }
+    m->bit_phi = m->free_of[6 * (m->nn - 1) + FE_PHI];
+    m->bit_u = m->free_of[6 * (m->nn - 1) + FE_U];
+    m->top_phi = m->torque_mode ? m->free_of[FE_PHI] : -1;
+    return 0;
+}
+
+static int assemble(Fe *m)
+{
+    size_t band = (size_t)m->n * (size_t)(2 * m->bw + 1);
+    int e, i, j;
+    m->me = zeros((size_t)m->ne * NE * NE);
+    m->ke = zeros((size_t)m->ne * NE * NE);
+    m->ge = zeros((size_t)m->ne * NE * NE);
+    m->M = zeros(band), m->K = zeros(band), m->G = zeros(band), m->Mlu = zeros(band);
+    if (!m->me || !m->ke || !m->ge || !m->M || !m->K || !m->G || !m->Mlu) return 1;
+    for (e = 0; e < m->ne; e++) {
+        double *me = m->me + (size_t)e * NE * NE, *ke = m->ke + (size_t)e * NE * NE, *ge = m->ge + (size_t)e * NE * NE;
+        fe_element_matrices(&m->el[e], &m->mat, me, ke, ge);
+        for (i = 0; i < NE; i++) {
+            int a = m->free_of[6 * e + i];
+            if (a < 0) continue;
+            for (j = 0; j < NE; j++) {
+                int b = m->free_of[6 * e + j];
+                if (b < 0) continue;
+                BAND_AT(m->M, m->bw, a, b) += me[i * NE + j];
+                BAND_AT(m->K, m->bw, a, b) += ke[i * NE + j];
+                BAND_AT(m->G, m->bw, a, b) += ge[i * NE + j];
+            }
+        }
+    }
+    BAND_AT(m->M, m->bw, m->bit_phi, m->bit_phi) += m->jb;
+    if (m->torque_mode) BAND_AT(m->M, m->bw, m->top_phi, m->top_phi) += m->jd;
+    memcpy(m->Mlu, m->M, band * sizeof *m->M);
+    if (band_lu(m->n, m->bw, m->Mlu)) return 1;
+    for (e = 0; e < m->ne; e++) {
+        m->mass_family[FAMILY_TORSION] += m->mat.density * m->el[e].polar * m->el[e].length;
+        m->mass_family[FAMILY_AXIAL] += m->mat.density * m->el[e].area * m->el[e].length;
+    }
+    m->mass_family[FAMILY_TORSION] += m->jb + m->jd * m->torque_mode;
+    m->mass_family[FAMILY_BENDING] = m->mass_family[FAMILY_AXIAL];
+    return 0;
+}
+
+/* ---- initial state -------------------------------------------------------------------- */
+
+/* free-DOF velocity jump of a held reference speed stepping by dw: the free DOFs keep
+ * their momentum (M_ff dv_abs = -M_f,top dw), the relative rates lose dw */
+static void reference_jump(Fe *m, int local, double dw, double *v)
+{
+    int i, j;
+    memset(m->tmp, 0, (size_t)m->n * sizeof *m->tmp);
+    for (j = 0; j < NE; j++) {
+        int k = m->free_of[j];
+        if (k >= 0) m->tmp[k] = m->me[j * NE + local];
+    }
+    band_lu_solve(m->n, m->bw, m->Mlu, m->tmp);
+    for (i = 0; i < m->n; i++) v[i] -= m->tmp[i] * dw;
+    for (i = 0; i < m->family_n[family_of(local)]; i++) v[m->family[family_of(local)][i]] -= dw;
+}
+
+/* apply nodal velocity jumps dv to the CVODE state (modal: dq' = Phi^T M dv) */
+static void add_velocity(Fe *m, double *y, const double *dv)
+{
+    int i;
+    if (!m->nm) {
+        for (i = 0; i < m->n; i++) y[m->n + i] += dv[i];
+        return;
+    }
+    band_matvec(m->n, m->bw, m->M, dv, m->r);
+    project(m, m->r, m->a);
+    for (i = 0; i < m->nm; i++) y[m->nm + i] += m->a[i];
+}
+
+static void set_references(Fe *m, double omega, double hook)
+{
+    double *dv = m->v;
+    memset(dv, 0, (size_t)m->n * sizeof *dv);
+    if (!m->torque_mode && omega != m->omega_ref) reference_jump(m, FE_PHI, omega - m->omega_ref, dv);
+    if (hook != m->hook_v) reference_jump(m, FE_U, hook - m->hook_v, dv);
+    add_velocity(m, m->y, dv);
+    m->omega_ref = m->torque_mode ? 0.0 : omega;
+    m->hook_v = hook;
+}
+
+/* nodal initial displacements and velocities -> CVODE state (modal: q = Phi^T M x) */
+static void set_state(Fe *m, const double *x, const double *v)
+{
+    if (!m->nm) {
+        memcpy(m->y, x, (size_t)m->n * sizeof *x);
+        memcpy(m->y + m->n, v, (size_t)m->n * sizeof *v);
+        return;
+    }
+    band_matvec(m->n, m->bw, m->M, x, m->r);
+    project(m, m->r, m->y);
+    band_matvec(m->n, m->bw, m->M, v, m->r);
+    project(m, m->r, m->y + m->nm);
+}
+
+/* static lateral deflection under the force at the node nearest mid pipe */
+static int lateral_deflection(Fe *m, Instance *inst, double *x)
+{
+    const int *idx = m->family[FAMILY_BENDING];
+    int k = m->family_n[FAMILY_BENDING], node = nearest_node(m, 0.5 * V(inst, pipe_length)), i, l;
+    int target = m->free_of[6 * node + FE_V];
+    double *kk = zeros((size_t)k * k), *b = zeros((size_t)k);
+    int status = 1;
+    if (!kk || !b) goto done;
+    sub_block(m, m->K, idx, k, kk);
+    if (dense_cholesky(k, kk)) {
+        status = 2;
+        goto done;
+    }
+    status = 0;
+    if (target < 0 || V(inst, lateral_initial_force) == 0.0) goto done;
+    for (i = 0; i < k; i++) b[i] = idx[i] == target ? V(inst, lateral_initial_force) : 0.0;
+    for (i = 0; i < k; i++) {
+        for (l = 0; l < i; l++) b[i] -= kk[i * k + l] * b[l];
+        b[i] /= kk[i * k + i];
+    }
+    for (i = k - 1; i >= 0; i--) {
+        for (l = i + 1; l < k; l++) b[i] -= kk[l * k + i] * b[l];
+        b[i] /= kk[i * k + i];
+    }
+    for (i = 0; i < k; i++) x[idx[i]] += b[i];
+done:
+    free(kk), free(b);
+    return status;
+}
+
+static void read_inputs(Fe *m, const Instance *inst)
+{
+    m->wob_in = V(inst, wob_setpoint);
+    m->mud = V(inst, mud_torque);
+    m->drive_torque = V(inst, drive_torque);
+    m->kf = V(inst, formation_stiffness);
+    m->x0 = V(inst, depth_of_cut_amplitude);
+    {
+        Friction before = m->friction;
+        friction_read(&m->friction, inst);
+        if (!m->peak_known || before.law != m->friction.law || before.alpha1 != m->friction.alpha1 ||
+            before.alpha2 != m->friction.alpha2)
+            m->peak_speed = peak_speed(&m->friction);
+        m->peak_known = 1;
+    }
+}
+
+static int rhs_inputs_changed(const Fe *m, const Instance *inst)
+{
+    Friction f;
+    friction_read(&f, inst);
+    return m->wob_in != V(inst, wob_setpoint) || m->mud != V(inst, mud_torque) ||
+           (m->torque_mode && m->drive_torque != V(inst, drive_torque)) || m->kf != V(inst, formation_stiffness) ||
+           m->x0 != V(inst, depth_of_cut_amplitude) || memcmp(&f, &m->friction, sizeof f) != 0 ||
+           (!m->torque_mode && m->omega_ref != V(inst, drive_speed)) || m->hook_v != V(inst, hook_speed);
+}
+
+static int initial_state(Fe *m, Instance *inst)
+{
+    double *x = m->x, *v = m->v, omega = V(inst, drive_speed), torque = 0.0, wob = m->wob_in, theta = 0.0;
+    int i, e, it, status;
+    memset(x, 0, (size_t)m->n * sizeof *x);
+    memset(v, 0, (size_t)m->n * sizeof *v);
+    if (V(inst, initial_state) == InitialState_steady) {
+        /* uniform rotation, twisted by the steady bit torque; the axial static
+         * deflection under the WOB in excess of the static WOB */
+        for (it = 0; it < 3; it++) {
+            double c = 0.0;
+            wob = wob_at(m, theta);
+            torque = bit_torque(m, wob, omega, NULL) + m->cb * omega + m->mud;
+            for (e = 0; e < m->ne; e++) c += m->el[e].length / (m->mat.shear * m->el[e].polar);
+            theta = -torque * c;
+        }
+        {
+            double ct = 0.0, ca = 0.0;
+            for (e = 0; e < m->ne; e++) {
+                int kp = m->free_of[6 * (e + 1) + FE_PHI], ku = m->free_of[6 * (e + 1) + FE_U];
+                ct += m->el[e].length / (m->mat.shear * m->el[e].polar);
+                ca += m->el[e].length / (m->mat.youngs * m->el[e].area);
+                x[kp] = -torque * ct;
+                x[ku] = -(wob - m->wob_static) * ca;
+            }
+        }
+        if (m->torque_mode)
+            for (i = 0; i < m->family_n[FAMILY_TORSION]; i++) v[m->family[FAMILY_TORSION][i]] = omega;
+        m->omega_ref = m->torque_mode ? 0.0 : omega;
+    }
+    status = lateral_deflection(m, inst, x);
+    if (status == 2) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "fmi2ExitInitializationMode: fe: the string buckles laterally: its bending stiffness is not "
+                     "positive definite with the neutral point %.6g m above the bit (wob_setpoint = %g N); lock the "
+                     "compressed section with stabilizer_1_height..stabilizer_4_height or lower wob_setpoint",
+                     m->neutral_height, m->wob_static);
+        return 1;
+    }
+    if (status) return 1;
+    set_state(m, x, v);
+    /* the top starts at the held speeds; a non-zero start value is a step at t0 */
+    set_references(m, omega, V(inst, hook_speed));
+    return 0;
+}
+
+/* ---- stepping ------------------------------------------------------------------------ */
+
+static int restart_at_comm_point(Fe *m) { return solver_reinit(m->solver, m->t_comm, m->y); }
+
+static int fe_step(Instance *inst, void *model, double t_end)
+{
+    Fe *m = (Fe *)model;
+    if (inst->inputs_changed && rhs_inputs_changed(m, inst)) {
+        read_inputs(m, inst);
+        set_references(m, V(inst, drive_speed), V(inst, hook_speed));
+        if (restart_at_comm_point(m)) return 1;
+    }
+    while (solver_time(m->solver) < t_end) {
+        double t_reached;
+        int root;
+        if (solver_step(m->solver, t_end, &t_reached, m->yd, &root)) {
+            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the integration failed at t = %.9g s",
+                         solver_time(m->solver));
+            return 1;
+        }
+    }
+    if (solver_state_at(m->solver, t_end, m->y)) return 1;
+    m->theta_ref += m->omega_ref * (t_end - m->t_comm);
+    m->hook_u += m->hook_v * (t_end - m->t_comm);
+    m->t_comm = t_end;
+    fill_outputs(m, inst, t_end);
+    return 0;
+}
+
+static int fe_lazy_output(Instance *inst, void *model, unsigned int vr, double *value)
+{
+    Fe *m = (Fe *)model;
+    (void)inst;
+    if (vr == VR_string_energy) {
+        *value = stored_energy(m);
+        return 1;
+    }
+    if (vr >= VR_bending_frequency_1 && vr <= VR_bending_frequency_6) {
+        if (!m->bending_done && bending_frequencies(m))
+            instance_log(inst, fmi2Warning, LOG_STATUS_WARNING, "fe: the bending eigenproblem failed");
+        *value = m->bending[vr - VR_bending_frequency_1];
+        return 1;
+    }
+    return 0;
+}
+
+/* ---- FMU state ------------------------------------------------------------------------ */
+
+#define FE_STATE_VERSION 1L
+
+static int fe_save(Instance *inst, void *model, Writer *w)
+{
+    Fe *m = (Fe *)model;
+    (void)inst;
+    if (restart_at_comm_point(m)) return 1;
+    put_int(w, FE_STATE_VERSION);
+    put_int(w, m->ns);
+    put_double(w, m->t_comm);
+    put_doubles(w, m->y, (size_t)m->ns);
+    put_double(w, m->omega_ref);
+    put_double(w, m->theta_ref);
+    put_double(w, m->hook_v);
+    put_double(w, m->hook_u);
+    put_double(w, m->wob_in);
+    put_double(w, m->mud);
+    put_double(w, m->drive_torque);
+    put_double(w, m->kf);
+    put_double(w, m->x0);
+    put_bytes(w, &m->friction, sizeof m->friction);
+    return w->failed;
+}
+
+static int fe_restore(Instance *inst, void *model, Reader *r)
+{
+    Fe *m = (Fe *)model;
+    if (get_int(r) != FE_STATE_VERSION || get_int(r) != m->ns) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the state was saved by another FE state version or mesh");
+        return 1;
+    }
+    m->t_comm = get_double(r);
+    get_doubles(r, m->y, (size_t)m->ns);
+    m->omega_ref = get_double(r);
+    m->theta_ref = get_double(r);
+    m->hook_v = get_double(r);
+    m->hook_u = get_double(r);
+    m->wob_in = get_double(r);
+    m->mud = get_double(r);
+    m->drive_torque = get_double(r);
+    m->kf = get_double(r);
+    m->x0 = get_double(r);
+    get_bytes(r, &m->friction, sizeof m->friction);
+    if (r->failed) return 1;
+    m->peak_speed = peak_speed(&m->friction);
+    return restart_at_comm_point(m);
+}
+
+/* ---- set-up ----------------------------------------------------------------------------- */
+
+static int fe_validate(Instance *inst)
+{
+    int bad = 0, s;
+    double length = V(inst, pipe_length) + V(inst, collar_length);
+    bad |= require(inst, V(inst, pipe_length) > 0, "pipe_length = %g m: must be > 0", V(inst, pipe_length));
+    bad |= require(inst, V(inst, pipe_od) > 0, "pipe_od = %g m: must be > 0", V(inst, pipe_od));
+    bad |= require(inst, V(inst, pipe_id) < V(inst, pipe_od), "pipe_id = %g m: must be smaller than pipe_od = %g m",
+                   V(inst, pipe_id), V(inst, pipe_od));
+    if (V(inst, collar_length) > 0) {
+        bad |= require(inst, V(inst, collar_od) > 0, "collar_od = %g m: must be > 0", V(inst, collar_od));
+        bad |= require(inst, V(inst, collar_id) < V(inst, collar_od),
+                       "collar_id = %g m: must be smaller than collar_od = %g m", V(inst, collar_id), V(inst, collar_od));
+        bad |= require(inst, V(inst, fe_collar_elements) >= 1,
+                       "fe_collar_elements = %g: must be >= 1 when collar_length = %g m > 0",
+                       V(inst, fe_collar_elements), V(inst, collar_length));
+    }
+    bad |= require(inst, V(inst, density) > 0, "density = %g kg/m3: must be > 0", V(inst, density));
+    bad |= require(inst, V(inst, shear_modulus) > 0, "shear_modulus = %g Pa: must be > 0", V(inst, shear_modulus));
+    bad |= require(inst, V(inst, youngs_modulus) > 0, "youngs_modulus = %g Pa: must be > 0", V(inst, youngs_modulus));
+    if (V(inst, drive_mode) == DriveMode_torque)
+        bad |= require(inst, V(inst, drive_inertia) > 0, "drive_inertia = %g kg.m2: must be > 0 in torque mode",
+                       V(inst, drive_inertia));
+    if (V(inst, friction_law) != FrictionLaw_none)
+        bad |= require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
+    if (V(inst, friction_law) == FrictionLaw_karnopp_stribeck)
+        bad |= require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0", V(inst, karnopp_band));
+    for (s = 0; s < MAX_STABILIZERS; s++) {
+        double h = inst->values[VR_stabilizer_1_height + s];
+        bad |= require(inst, h < length, "stabilizer_%d_height = %g m: must be below the string length %g m", s + 1,
+                       h, length);
+    }
+    {
+        int ne = (int)V(inst, fe_pipe_elements) + (V(inst, collar_length) > 0 ? (int)V(inst, fe_collar_elements) : 0);
+        bad |= require(inst, V(inst, fe_modes) <= ne,
+                       "fe_modes = %g: must be at most the number of elements (%d), the number of axial modes",
+                       V(inst, fe_modes), ne);
+    }
+    return bad;
+}
+
+static void fe_free(void *model)
+{
+    Fe *m = (Fe *)model;
+    int f;
+    if (!m) return;
+    solver_free(m->solver);
+    free(m->el), free(m->me), free(m->ke), free(m->ge), free(m->free_of);
+    for (f = 0; f < FAMILIES; f++) free(m->family[f]);
+    free(m->M), free(m->K), free(m->G), free(m->Mlu);
+    free(m->phi), free(m->lambda), free(m->Gm), free(m->phi_bit), free(m->phi_top);
+    free(m->A), free(m->pivot), free(m->y);
+    free(m->x), free(m->v), free(m->a), free(m->f), free(m->r), free(m->tmp), free(m->yd);
+    free(m);
+}
+
+static int compute_frequencies(Fe *m, Instance *inst)
+{
+    double omega[5];
+    int i, k = 0, *idx = (int *)calloc((size_t)m->family_n[FAMILY_TORSION] + 1, sizeof *idx), status;
+    if (!idx) return 1;
+    /* top clamped, bit free: the torsion family without the drive DOF */
+    for (i = 0; i < m->family_n[FAMILY_TORSION]; i++)
+        if (m->family[FAMILY_TORSION][i] != m->top_phi) idx[k++] = m->family[FAMILY_TORSION][i];
+    status = family_frequencies(m, idx, k, omega, 5);
+    free(idx);
+    for (i = 0; i < 5; i++) inst->values[VR_torsional_frequency_1 + i] = omega[i];
+    status |= family_frequencies(m, m->family[FAMILY_AXIAL], m->family_n[FAMILY_AXIAL], omega, 5);
+    for (i = 0; i < 5; i++) inst->values[VR_axial_frequency_1 + i] = omega[i];
+    if (status) instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the modal analysis failed");
+    return status;
+}
+
+static int fe_create(Instance *inst, void **model)
+{
+    Fe *m = (Fe *)calloc(1, sizeof *m);
+    SolverConfig config;
+    double *atol;
+    int i, nx;
+    if (!m) return 1;
+    *model = m;
+    m->inst = inst;
+    m->torque_mode = V(inst, drive_mode) == DriveMode_torque;
+    m->coupling = V(inst, fe_coupling) != 0.0;
+    m->jb = V(inst, bha_inertia), m->cb = V(inst, bha_damping);
+    m->jd = V(inst, drive_inertia), m->cd = V(inst, drive_damping);
+    m->t_comm = inst->time;
+    m->omega_bending = V(inst, drive_speed);
+    read_inputs(m, inst);
+    if (build_mesh(m, inst) || assemble(m)) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: out of memory for the mesh");
+        return 1;
+    }
+    m->x = zeros((size_t)m->n), m->v = zeros((size_t)m->n), m->a = zeros((size_t)m->n);
+    m->f = zeros((size_t)m->n), m->r = zeros((size_t)m->n), m->tmp = zeros((size_t)m->n);
+    if (!m->x || !m->v || !m->a || !m->f || !m->r || !m->tmp) return 1;
+    V(inst, neutral_point_height) = m->neutral_height;
+    V(inst, fe_dofs) = m->n;
+    if (compute_frequencies(m, inst)) return 1;
+    if (V(inst, fe_modes) > 0 && build_modes(m, (int)V(inst, fe_modes))) return 1;
+    nx = m->nm ? m->nm : m->n;
+    m->ns = 2 * nx;
+    m->y = zeros((size_t)m->ns), m->yd = zeros((size_t)m->ns);
+    m->A = zeros(m->nm ? (size_t)m->nm * m->nm : (size_t)m->n * (size_t)(2 * m->bw + 1));
+    m->pivot = (int *)calloc((size_t)(m->nm + 1), sizeof *m->pivot);
+    atol = zeros((size_t)m->ns);
+    if (!m->y || !m->yd || !m->A || !m->pivot || !atol) {
+        free(atol);
+        return 1;
+    }
+    if (initial_state(m, inst)) {
+        free(atol);
+        return 1;
+    }
+
+    config.rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
+    /* absolute tolerances from typical magnitudes: 1 rad of twist, 1 mm axially and
+     * laterally, 1e-5 rad of bending rotation (per second for the rates) */
+    for (i = 0; i < 6 * m->nn; i++) /* local DOF type of each free DOF, kept in pivot-free scratch */
+        if (m->free_of[i] >= 0 && !m->nm) m->yd[m->free_of[i]] = i % FE_NODE_DOFS;
+    for (i = 0; i < nx; i++) {
+        double scale;
+        if (m->nm) { /* build_modes order: N axial, N torsional, 2N bending modes */
+            int nf = (int)V(inst, fe_modes);
+            int fam = i < nf ? FAMILY_AXIAL : i < 2 * nf ? FAMILY_TORSION : FAMILY_BENDING;
+            scale = (fam == FAMILY_TORSION ? 1.0 : 1e-3) * sqrt(m->mass_family[fam]);
+        } else {
+            int local = (int)m->yd[i];
+            scale = local == FE_PHI ? 1.0 : (local == FE_TY || local == FE_TZ) ? 1e-5 : 1e-3;
+        }
+        atol[i] = atol[nx + i] = ATOL_FACTOR * config.rtol * scale;
+    }
+    config.n = m->ns;
+    config.nroots = 0;
+    config.method = SOLVER_BDF_USER;
+    config.upper_bandwidth = config.lower_bandwidth = 0;
+    config.atol = atol;
+    config.max_step = 0.0;
+    config.rhs = rhs;
+    config.roots = NULL;
+    config.lin_setup = lin_setup;
+    config.lin_solve = lin_solve;
+    config.user = m;
+    m->solver = solver_create(inst, &config, m->t_comm, m->y);
+    free(atol);
+    if (!m->solver) return 1;
+    fill_outputs(m, inst, m->t_comm);
+    return 0;
+}
+
+static void fe_log_statistics(Instance *inst, void *model)
+{
+    (void)inst;
+    solver_log_statistics(((Fe *)model)->solver, ((Fe *)model)->nm ? "fe reduced order" : "fe");
+}
+
+const ModelOps FE_MODEL = {
+    .name = "fe",
+    .validate = fe_validate,
+    .create = fe_create,
+    .step = fe_step,
+    .lazy_output = fe_lazy_output,
+    .save = fe_save,
+    .restore = fe_restore,
+    .log_statistics = fe_log_statistics,
+    .free = fe_free,
+};
