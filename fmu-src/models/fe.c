@@ -50,7 +50,7 @@
 #define ATOL_FACTOR 1.0
 #endif
 
-enum { FAMILY_AXIAL, FAMILY_TORSION, FAMILY_BENDING, FAMILIES };
+enum { FAMILY_AXIAL, FAMILY_TORSION, FAMILY_BENDING, FAMILIES }; /* the blocks, in this order */
 
 typedef struct {
     Instance *inst;
@@ -58,22 +58,30 @@ typedef struct {
     int ne, nn;
     FeElement *el;
     FeMaterial mat;
-    double *me, *ke, *ge;      /* element matrices, 144 each */
-    int *free_of;              /* global dof -> free index or -1 */
-    int n, bw;                 /* free dofs, half bandwidth */
+    double *me, *ke;           /* element matrices, 144 each */
+    int *free_of;              /* global dof (6 node + local) -> free index or -1 */
+    int *local_of;             /* free index -> local dof (FE_U ... FE_PHI) */
+    int n;                     /* free dofs, numbered family by family: axial, torsion, bending */
+    BlockLayout layout;        /* the linear system is block-diagonal: one band block per family */
     int bit_phi, bit_u, top_phi; /* free indices; top_phi = -1 in speed mode */
-    int *family[FAMILIES], family_n[FAMILIES];
-    double *M, *K, *G;         /* band n x (2 bw + 1) */
-    double *Mlu;               /* LU of M */
+    double *M, *K, *G, *Mlu;   /* block-band (layout); G per unit spin speed */
     double weight, neutral_height;
     double mass_family[FAMILIES];
+    /* Without a lateral initial deflection the bending DOFs stay exactly zero (every
+     * bending force is proportional to a bending coordinate), so only the axial and
+     * torsional families are integrated: na nodal DOFs, or nm modes. */
+    int lateral;
+    BlockLayout active;        /* the integrated blocks */
+    int na;
     /* reduced order */
-    int nm;                    /* modal coordinates, 0 = full order */
-    double *phi, *lambda;      /* n x nm (mass-normalized), nm */
-    double *Gm;                /* nm x nm: Phi^T G Phi */
-    double *phi_bit, *phi_top; /* rows of Phi at bit_phi, top_phi */
+    int reduced;
+    int modes[FAMILIES], mode_offset[FAMILIES], nm;
+    double *phi[FAMILIES];     /* family size x modes, M-orthonormal */
+    double *lambda;            /* nm: omega^2 */
+    double *Gm;                /* bending block of Phi^T G Phi */
+    double *phi_bit, *phi_top; /* nm: rows of Phi at bit_phi, top_phi */
     /* Newton system */
-    double *A;                 /* band (full) or dense (reduced) */
+    double *A;                 /* block-band (full) or dense nm x nm (reduced) */
     int *pivot;
     double gamma;
     /* drive, bit and inputs */
@@ -90,10 +98,10 @@ typedef struct {
     double bending[6];
     /* state */
     Solver *solver;
-    int ns;                      /* CVODE states: 2 n or 2 nm */
+    int ns;                      /* CVODE states: 2 na or 2 nm */
     double *y;                   /* at t_comm */
     double t_comm;
-    /* work */
+    /* work, n each (yd: ns) */
     double *x, *v, *a, *f, *r, *tmp, *yd;
 } Fe;
 
@@ -186,21 +194,57 @@ static int is_stuck(const Fe *m, double w)
 
 static double reference_angle(const Fe *m, double t) { return m->theta_ref + m->omega_ref * (t - m->t_comm); }
 
+static int integrated(const Fe *m, int f) { return f != FAMILY_BENDING || m->lateral; }
+
+/* x (n) = Phi q over the integrated families, zero elsewhere */
+static void expand(const Fe *m, const double *q, double *x)
+{
+    int f, i, j;
+    for (f = 0; f < FAMILIES; f++) {
+        int o = m->layout.offset[f], k = m->layout.size[f], nf = m->modes[f];
+        const double *qf = q + m->mode_offset[f];
+        if (!integrated(m, f) || !nf) {
+            memset(x + o, 0, (size_t)k * sizeof *x);
+            continue;
+        }
+        for (i = 0; i < k; i++) {
+            const double *row = m->phi[f] + (size_t)i * nf;
+            double s = 0;
+            for (j = 0; j < nf; j++) s += row[j] * qf[j];
+            x[o + i] = s;
+        }
+    }
+}
+
+/* out (nm) = Phi^T f */
+static void project(const Fe *m, const double *f, double *out)
+{
+    int fam, i, j;
+    memset(out, 0, (size_t)m->nm * sizeof *out);
+    for (fam = 0; fam < FAMILIES; fam++) {
+        int o = m->layout.offset[fam], k = m->layout.size[fam], nf = m->modes[fam];
+        double *of = out + m->mode_offset[fam];
+        for (i = 0; i < k; i++) {
+            const double *row = m->phi[fam] + (size_t)i * nf;
+            double fi = f[o + i];
+            if (fi != 0.0)
+                for (j = 0; j < nf; j++) of[j] += row[j] * fi;
+        }
+    }
+}
+
 /* nodal displacements and velocities of the free DOFs from the CVODE state */
 static void nodal(Fe *m, const double *y, double *x, double *v)
 {
-    int i, j;
-    if (!m->nm) {
-        memcpy(x, y, (size_t)m->n * sizeof *x);
-        memcpy(v, y + m->n, (size_t)m->n * sizeof *v);
+    if (m->reduced) {
+        expand(m, y, x);
+        expand(m, y + m->nm, v);
         return;
     }
-    for (i = 0; i < m->n; i++) {
-        const double *row = m->phi + (size_t)i * (size_t)m->nm;
-        double sx = 0, sv = 0;
-        for (j = 0; j < m->nm; j++) sx += row[j] * y[j], sv += row[j] * y[m->nm + j];
-        x[i] = sx, v[i] = sv;
-    }
+    memcpy(x, y, (size_t)m->na * sizeof *x);
+    memcpy(v, y + m->na, (size_t)m->na * sizeof *v);
+    memset(x + m->na, 0, (size_t)(m->n - m->na) * sizeof *x);
+    memset(v + m->na, 0, (size_t)(m->n - m->na) * sizeof *v);
 }
 
 /* the element's displacements and velocities (absolute torsional and axial rates) */
@@ -216,16 +260,6 @@ static void gather(const Fe *m, int e, const double *x, const double *v, double 
     }
 }
 
-static int lateral_active(const Fe *m, const double *x, const double *v)
-{
-    int i;
-    for (i = 0; i < m->family_n[FAMILY_BENDING]; i++) {
-        int k = m->family[FAMILY_BENDING][i];
-        if (x[k] != 0.0 || v[k] != 0.0) return 1;
-    }
-    return 0;
-}
-
 static double gyro_speed(const Fe *m, const double *v) { return m->torque_mode ? v[m->top_phi] : m->omega_ref; }
 
 /* f = every force on the free DOFs except -K x: bit, drive, gyroscopic, coupling */
@@ -234,12 +268,16 @@ static void nodal_forces(Fe *m, double t, const double *x, const double *v, doub
     double w_bit = m->omega_ref + v[m->bit_phi], theta_bit = reference_angle(m, t) + x[m->bit_phi];
     double wob = wob_at(m, theta_bit), omega_g = gyro_speed(m, v);
     int i, e, j;
-    band_matvec(m->n, m->bw, m->G, v, f);
-    for (i = 0; i < m->n; i++) f[i] *= -omega_g;
+    if (m->lateral) {
+        blocks_matvec(&m->layout, m->G, v, f);
+        for (i = 0; i < m->n; i++) f[i] *= -omega_g;
+    } else {
+        memset(f, 0, (size_t)m->n * sizeof *f);
+    }
     f[m->bit_phi] -= bit_torque(m, wob, w_bit, NULL) + m->cb * w_bit + m->mud;
     f[m->bit_u] -= wob - m->wob_static;
     if (m->torque_mode) f[m->top_phi] += m->drive_torque - m->cd * v[m->top_phi];
-    if (m->coupling && lateral_active(m, x, v))
+    if (m->coupling && m->lateral)
         for (e = 0; e < m->ne; e++) {
             double q[NE], qd[NE], fe[NE] = {0};
             gather(m, e, x, v, q, qd);
@@ -257,10 +295,10 @@ static void coupling_mass(Fe *m, const double *x, const double *a, double *out)
     int e, j;
     memset(out, 0, (size_t)m->n * sizeof *out);
     for (e = 0; e < m->ne; e++) {
-        double q[NE], qa[NE], dummy[NE], o[NE] = {0};
-        gather(m, e, x, a, q, dummy);
+        double q[NE], qa[NE], o[NE] = {0};
         for (j = 0; j < NE; j++) {
             int k = m->free_of[6 * e + j];
+            q[j] = k >= 0 ? x[k] : 0.0;
             qa[j] = k >= 0 ? a[k] : 0.0;
         }
         fe_element_coupling_mass(&m->el[e], &m->mat, q, qa, o);
@@ -271,47 +309,65 @@ static void coupling_mass(Fe *m, const double *x, const double *a, double *out)
     }
 }
 
-/* project a nodal vector on the modes: out[nm] = Phi^T f */
-static void project(const Fe *m, const double *f, double *out)
+/* reduced order: the nodal value at free DOF k from the modal coordinates q, and
+ * the projection of a force fk at k added to acc */
+static double modal_row(const Fe *m, int k, const double *q)
 {
-    int i, j;
-    memset(out, 0, (size_t)m->nm * sizeof *out);
-    for (i = 0; i < m->n; i++) {
-        const double *row = m->phi + (size_t)i * (size_t)m->nm;
-        if (f[i] != 0.0)
-            for (j = 0; j < m->nm; j++) out[j] += row[j] * f[i];
-    }
+    int f = m->local_of[k] == FE_U ? FAMILY_AXIAL : FAMILY_TORSION, nf = m->modes[f], j;
+    const double *row = m->phi[f] + (size_t)(k - m->layout.offset[f]) * nf, *qf = q + m->mode_offset[f];
+    double s = 0;
+    for (j = 0; j < nf; j++) s += row[j] * qf[j];
+    return s;
 }
 
-static void expand(const Fe *m, const double *q, double *out)
+static void modal_add(const Fe *m, int k, double fk, double *acc)
 {
-    int i, j;
-    for (i = 0; i < m->n; i++) {
-        const double *row = m->phi + (size_t)i * (size_t)m->nm;
-        double s = 0;
-        for (j = 0; j < m->nm; j++) s += row[j] * q[j];
-        out[i] = s;
-    }
+    int f = m->local_of[k] == FE_U ? FAMILY_AXIAL : FAMILY_TORSION, nf = m->modes[f], j;
+    const double *row = m->phi[f] + (size_t)(k - m->layout.offset[f]) * nf;
+    double *af = acc + m->mode_offset[f];
+    for (j = 0; j < nf; j++) af[j] += row[j] * fk;
+}
+
+/* Reduced order without lateral motion: the forces act at the bit and the drive
+ * only, so only those rows of Phi are needed. */
+static void rhs_reduced_axial_torsional(Fe *m, double t, const double *y, double *ydot)
+{
+    double *acc = ydot + m->nm;
+    double w_bit = m->omega_ref + modal_row(m, m->bit_phi, y + m->nm);
+    double wob = wob_at(m, reference_angle(m, t) + modal_row(m, m->bit_phi, y));
+    int i;
+    memcpy(ydot, y + m->nm, (size_t)m->nm * sizeof *ydot);
+    for (i = 0; i < m->nm; i++) acc[i] = -m->lambda[i] * y[i];
+    modal_add(m, m->bit_phi, -(bit_torque(m, wob, w_bit, NULL) + m->cb * w_bit + m->mud), acc);
+    modal_add(m, m->bit_u, -(wob - m->wob_static), acc);
+    if (m->torque_mode)
+        modal_add(m, m->top_phi, m->drive_torque - m->cd * modal_row(m, m->top_phi, y + m->nm), acc);
 }
 
 static int rhs(double t, const double *y, double *ydot, void *user)
 {
     Fe *m = (Fe *)user;
-    int i, coupled;
+    int i, coupled = m->coupling && m->lateral;
+    if (m->reduced && !m->lateral) {
+        rhs_reduced_axial_torsional(m, t, y, ydot);
+        for (i = 0; i < m->ns; i++)
+            if (!isfinite(ydot[i])) return 1;
+        return 0;
+    }
     nodal(m, y, m->x, m->v);
     nodal_forces(m, t, m->x, m->v, m->f);
-    coupled = m->coupling && lateral_active(m, m->x, m->v);
-    if (!m->nm) {
-        double *acc = ydot + m->n;
-        memcpy(ydot, y + m->n, (size_t)m->n * sizeof *ydot);
-        band_matvec(m->n, m->bw, m->K, m->x, m->r);
-        for (i = 0; i < m->n; i++) acc[i] = m->f[i] - m->r[i];
-        band_lu_solve(m->n, m->bw, m->Mlu, acc);
+    if (!m->reduced) {
+        /* M a = f - K x, then a -= M^-1 Me a (first order in Me) */
+        blocks_matvec(&m->layout, m->K, m->x, m->r);
+        for (i = 0; i < m->n; i++) m->a[i] = m->f[i] - m->r[i];
+        blocks_lu_solve(&m->layout, m->Mlu, m->a);
         if (coupled) {
-            coupling_mass(m, m->x, acc, m->tmp);
-            band_lu_solve(m->n, m->bw, m->Mlu, m->tmp);
-            for (i = 0; i < m->n; i++) acc[i] -= m->tmp[i];
+            coupling_mass(m, m->x, m->a, m->tmp);
+            blocks_lu_solve(&m->layout, m->Mlu, m->tmp);
+            for (i = 0; i < m->n; i++) m->a[i] -= m->tmp[i];
         }
+        memcpy(ydot, y + m->na, (size_t)m->na * sizeof *ydot);
+        memcpy(ydot + m->na, m->a, (size_t)m->na * sizeof *ydot);
     } else {
         double *acc = ydot + m->nm;
         memcpy(ydot, y + m->nm, (size_t)m->nm * sizeof *ydot);
@@ -336,28 +392,38 @@ static int lin_setup(double t, const double *y, double gamma, void *user)
     Fe *m = (Fe *)user;
     double w_bit, wob, slope, omega_g;
     int i, j;
-    (void)t;
-    nodal(m, y, m->x, m->v);
-    w_bit = m->omega_ref + m->v[m->bit_phi];
-    wob = wob_at(m, reference_angle(m, t) + m->x[m->bit_phi]);
+    if (m->reduced && !m->lateral) {
+        w_bit = m->omega_ref + modal_row(m, m->bit_phi, y + m->nm);
+        wob = wob_at(m, reference_angle(m, t) + modal_row(m, m->bit_phi, y));
+        omega_g = 0.0;
+    } else {
+        nodal(m, y, m->x, m->v);
+        w_bit = m->omega_ref + m->v[m->bit_phi];
+        wob = wob_at(m, reference_angle(m, t) + m->x[m->bit_phi]);
+        omega_g = gyro_speed(m, m->v);
+    }
     bit_torque(m, wob, w_bit, &slope);
     slope += m->cb;
-    omega_g = gyro_speed(m, m->v);
     m->gamma = gamma;
-    if (!m->nm) {
-        size_t total = (size_t)m->n * (size_t)(2 * m->bw + 1);
+    if (!m->reduced) {
         size_t k;
-        for (k = 0; k < total; k++) m->A[k] = m->M[k] + gamma * omega_g * m->G[k] + gamma * gamma * m->K[k];
-        BAND_AT(m->A, m->bw, m->bit_phi, m->bit_phi) += gamma * slope;
-        if (m->torque_mode) BAND_AT(m->A, m->bw, m->top_phi, m->top_phi) += gamma * m->cd;
-        return band_lu(m->n, m->bw, m->A) ? 1 : 0;
+        for (k = 0; k < m->active.total; k++)
+            m->A[k] = m->M[k] + gamma * omega_g * m->G[k] + gamma * gamma * m->K[k];
+        *blocks_at(&m->active, m->A, m->bit_phi, m->bit_phi) += gamma * slope;
+        if (m->torque_mode) *blocks_at(&m->active, m->A, m->top_phi, m->top_phi) += gamma * m->cd;
+        return blocks_lu(&m->active, m->A) ? 1 : 0;
     }
     for (i = 0; i < m->nm; i++)
         for (j = 0; j < m->nm; j++) {
-            double c = omega_g * m->Gm[i * m->nm + j] + slope * m->phi_bit[i] * m->phi_bit[j];
+            double c = slope * m->phi_bit[i] * m->phi_bit[j];
             if (m->torque_mode) c += m->cd * m->phi_top[i] * m->phi_top[j];
             m->A[i * m->nm + j] = (i == j ? 1.0 + gamma * gamma * m->lambda[i] : 0.0) + gamma * c;
         }
+    if (m->lateral) {
+        int o = m->mode_offset[FAMILY_BENDING], nb = m->modes[FAMILY_BENDING];
+        for (i = 0; i < nb; i++)
+            for (j = 0; j < nb; j++) m->A[(o + i) * m->nm + o + j] += gamma * omega_g * m->Gm[i * nb + j];
+    }
     return dense_lu(m->nm, m->A, m->pivot) ? 1 : 0;
 }
 
@@ -366,13 +432,13 @@ static int lin_solve(double *b, void *user)
     Fe *m = (Fe *)user;
     double g = m->gamma;
     int i;
-    if (!m->nm) {
-        double *b1 = b, *b2 = b + m->n;
-        band_matvec(m->n, m->bw, m->M, b2, m->r);
-        band_matvec(m->n, m->bw, m->K, b1, m->tmp);
-        for (i = 0; i < m->n; i++) b2[i] = m->r[i] - g * m->tmp[i];
-        band_lu_solve(m->n, m->bw, m->A, b2);
-        for (i = 0; i < m->n; i++) b1[i] += g * b2[i];
+    if (!m->reduced) {
+        double *b1 = b, *b2 = b + m->na;
+        blocks_matvec(&m->active, m->M, b2, m->r);
+        blocks_matvec(&m->active, m->K, b1, m->tmp);
+        for (i = 0; i < m->na; i++) b2[i] = m->r[i] - g * m->tmp[i];
+        blocks_lu_solve(&m->active, m->A, b2);
+        for (i = 0; i < m->na; i++) b1[i] += g * b2[i];
     } else {
         double *b1 = b, *b2 = b + m->nm;
         for (i = 0; i < m->nm; i++) b2[i] -= g * m->lambda[i] * b1[i];
@@ -400,10 +466,27 @@ static void fill_outputs(Fe *m, Instance *inst, double t)
 {
     double theta_bit, w_bit, wob, max_lat = 0.0;
     int node;
-    rhs(t, m->y, m->yd, m);
-    nodal(m, m->y, m->x, m->v);
-    if (m->nm) expand(m, m->yd + m->nm, m->a);
-    else memcpy(m->a, m->yd + m->n, (size_t)m->n * sizeof *m->a);
+    rhs(t, m->y, m->yd, m); /* leaves the nodal accelerations in m->a (full order) */
+    if (m->reduced && !m->lateral) {
+        /* only the nodal values the outputs read: bit, drive, and the top element */
+        int j;
+        memset(m->x, 0, (size_t)m->n * sizeof *m->x);
+        memset(m->v, 0, (size_t)m->n * sizeof *m->v);
+        memset(m->a, 0, (size_t)m->n * sizeof *m->a);
+        for (j = 0; j < 2 * NE; j++) {
+            int k = j < NE ? m->free_of[j] : (j - NE == FE_U ? m->bit_u : j - NE == FE_PHI ? m->bit_phi : -1);
+            if (k < 0 || m->local_of[k] == FE_V || m->local_of[k] == FE_W || m->local_of[k] == FE_TY ||
+                m->local_of[k] == FE_TZ)
+                continue;
+            m->x[k] = modal_row(m, k, m->y);
+            m->v[k] = modal_row(m, k, m->y + m->nm);
+            m->a[k] = modal_row(m, k, m->yd + m->nm);
+        }
+    } else {
+        nodal(m, m->y, m->x, m->v);
+        if (m->reduced) expand(m, m->yd + m->nm, m->a);
+        else if (m->na < m->n) memset(m->a + m->na, 0, (size_t)(m->n - m->na) * sizeof *m->a);
+    }
     theta_bit = m->theta_ref + m->x[m->bit_phi];
     w_bit = m->omega_ref + m->v[m->bit_phi];
     wob = wob_at(m, theta_bit);
@@ -427,11 +510,12 @@ static void fill_outputs(Fe *m, Instance *inst, double t)
     V(inst, hook_load) = m->weight - m->wob_static - top_reaction(m, FE_U, m->x, m->a);
     V(inst, depth_of_cut) = m->friction.law == FrictionLaw_tanh_rational ? m->x0 * (1.0 - sin(theta_bit)) : 0.0;
     V(inst, bit_bounce) = 0.0;
-    for (node = 0; node < m->nn; node++) {
-        int kv = m->free_of[6 * node + FE_V], kw = m->free_of[6 * node + FE_W];
-        double dv = kv >= 0 ? m->x[kv] : 0.0, dw = kw >= 0 ? m->x[kw] : 0.0;
-        max_lat = fmax(max_lat, hypot(dv, dw));
-    }
+    if (m->lateral)
+        for (node = 0; node < m->nn; node++) {
+            int kv = m->free_of[6 * node + FE_V], kw = m->free_of[6 * node + FE_W];
+            double dv = kv >= 0 ? m->x[kv] : 0.0, dw = kw >= 0 ? m->x[kw] : 0.0;
+            max_lat = fmax(max_lat, hypot(dv, dw));
+        }
     V(inst, lateral_max) = max_lat;
 }
 
@@ -443,12 +527,11 @@ static double stored_energy(Fe *m)
     nodal(m, m->y, m->x, m->v);
     for (el = 0; el < m->ne; el++) {
         double q[NE], qd[NE];
+        const double *me = m->me + (size_t)el * NE * NE, *ke = m->ke + (size_t)el * NE * NE;
         gather(m, el, m->x, m->v, q, qd);
         for (i = 0; i < NE; i++)
-            for (j = 0; j < NE; j++)
-                e += 0.5 * (m->me[(size_t)el * NE * NE + i * NE + j] * qd[i] * qd[j] +
-                            m->ke[(size_t)el * NE * NE + i * NE + j] * q[i] * q[j]);
-        if (m->coupling) e += fe_element_coupling_energy(&m->el[el], &m->mat, q, qd);
+            for (j = 0; j < NE; j++) e += 0.5 * (me[i * NE + j] * qd[i] * qd[j] + ke[i * NE + j] * q[i] * q[j]);
+        if (m->coupling && m->lateral) e += fe_element_coupling_energy(&m->el[el], &m->mat, q, qd);
     }
     w_bit = m->omega_ref + m->v[m->bit_phi];
     e += 0.5 * m->jb * w_bit * w_bit;
@@ -458,25 +541,28 @@ static double stored_energy(Fe *m)
 
 /* ---- eigenproblems ----------------------------------------------------------------- */
 
-/* dense copy of the band matrix b restricted to the free DOFs idx[0..k-1] */
-static void sub_block(const Fe *m, const double *b, const int *idx, int k, double *out)
+/* dense copy of family f's block of the block-band matrix b */
+static void family_block(const Fe *m, const double *b, int f, double *out)
 {
-    int i, j;
+    int k = m->layout.size[f], bw = m->layout.bw[f], i, j;
+    const double *a = b + m->layout.start[f];
     for (i = 0; i < k; i++)
-        for (j = 0; j < k; j++) {
-            int d = idx[i] - idx[j];
-            out[i * k + j] = (d <= m->bw && d >= -m->bw) ? BAND_AT(b, m->bw, idx[i], idx[j]) : 0.0;
-        }
+        for (j = 0; j < k; j++) out[i * k + j] = (j - i <= bw && i - j <= bw) ? BAND_AT(a, bw, i, j) : 0.0;
 }
 
-/* lowest natural frequencies of a family (idx) into omega[0..count-1] */
-static int family_frequencies(Fe *m, const int *idx, int k, double *omega, int count)
+/* lowest natural frequencies of family f, the first `skip` DOFs left out (clamped) */
+static int family_frequencies(Fe *m, int f, int skip, double *omega, int count)
 {
-    double *kk = zeros((size_t)k * k), *mm = zeros((size_t)k * k), *w = zeros((size_t)k);
-    int i, status = 3;
+    int k0 = m->layout.size[f], k = k0 - skip, i, j, status = 3;
+    double *kk = zeros((size_t)k0 * k0), *mm = zeros((size_t)k0 * k0), *w = zeros((size_t)k0);
     if (kk && mm && w) {
-        sub_block(m, m->K, idx, k, kk);
-        sub_block(m, m->M, idx, k, mm);
+        family_block(m, m->K, f, kk);
+        family_block(m, m->M, f, mm);
+        for (i = 0; i < k; i++) /* drop the first `skip` rows and columns */
+            for (j = 0; j < k; j++) {
+                kk[i * k + j] = kk[(i + skip) * k0 + j + skip];
+                mm[i * k + j] = mm[(i + skip) * k0 + j + skip];
+            }
         status = generalized_eigen(k, kk, mm, w, NULL);
         for (i = 0; i < count; i++) omega[i] = (status == 0 && i < k) ? sqrt(fmax(w[i], 0.0)) : 0.0;
     }
@@ -505,28 +591,28 @@ static void transpose(int k, const double *a, double *out)
 
 /* Bending frequencies at table speed W: M x'' + W G x' + K x = 0 is A z' = H z with
  * A = diag(K, M) and H = [0 K; -K -W G] skew, so S = L^-1 H L^-T (A = L L^T) is
- * skew with eigenvalues +-i w and S^T S symmetric with each w^2 twice. */
+ * skew with eigenvalues +-i w, and S^T S is symmetric with each w^2 twice. */
 static int bending_frequencies(Fe *m)
 {
-    const int *idx = m->family[FAMILY_BENDING];
-    int k = m->family_n[FAMILY_BENDING], k2 = 2 * k, i, j, l, status = 3;
-    /* s (2k x 2k) doubles as k x k scratch before it holds S^T S */
+    int k = m->layout.size[FAMILY_BENDING], k2 = 2 * k, i, j, l, status = 3;
     double *lk = zeros((size_t)k * k), *lm = zeros((size_t)k * k), *b = zeros((size_t)k * k);
     double *d = zeros((size_t)k * k), *s = zeros((size_t)k2 * k2), *w = zeros((size_t)k2);
+    m->bending_done = 1;
     if (!lk || !lm || !b || !d || !s || !w) goto done;
-    sub_block(m, m->K, idx, k, lk);
-    sub_block(m, m->M, idx, k, lm);
-    sub_block(m, m->G, idx, k, d);
+    family_block(m, m->K, FAMILY_BENDING, lk);
+    family_block(m, m->M, FAMILY_BENDING, lm);
+    family_block(m, m->G, FAMILY_BENDING, d);
     status = 1;
     if (dense_cholesky(k, lk) || dense_cholesky(k, lm)) goto done;
-    /* B = L_K^T L_M^-T (B^T = L_M^-1 L_K); D = -W L_M^-1 G L_M^-T = W L_M^-1 (L_M^-1 G)^T, G skew */
+    /* B = L_K^T L_M^-T (B^T = L_M^-1 L_K); D = -W L_M^-1 G L_M^-T = W L_M^-1 (L_M^-1 G)^T, G skew;
+     * s serves as k x k scratch first */
     forward_columns(k, lm, lk);
     transpose(k, lk, b);
     forward_columns(k, lm, d);
     transpose(k, d, s);
     forward_columns(k, lm, s);
     for (i = 0; i < k * k; i++) d[i] = m->omega_bending * s[i];
-    /* S^T S = [B B^T, -B D; -D^T B^T, B^T B + D^T D] */
+    /* S = [0 B; -B^T D]:  S^T S = [B B^T, -B D; -D^T B^T, B^T B + D^T D] */
     for (i = 0; i < k; i++)
         for (j = 0; j < k; j++) {
             double bb = 0, btb = 0, bd = 0, dtd = 0;
@@ -545,59 +631,68 @@ static int bending_frequencies(Fe *m)
     for (i = 0; i < 6; i++) m->bending[i] = (status == 0 && 2 * i < k2) ? sqrt(fmax(w[2 * i], 0.0)) : 0.0;
 done:
     free(lk), free(lm), free(b), free(d), free(s), free(w);
-    m->bending_done = 1;
     return status;
 }
 
-/* Reduced order: the nf lowest modes of each family (bending: 2 nf, both planes). */
+/* Reduced order: the nf lowest modes of the axial and torsional families and, with a
+ * lateral deflection, the 2 nf lowest bending modes (both planes). */
 static int build_modes(Fe *m, int nf)
 {
-    int fam, col = 0, i, j, l;
-    int want[FAMILIES] = {nf, nf, 2 * nf};
-    m->nm = want[0] + want[1] + want[2];
-    m->phi = zeros((size_t)m->n * m->nm);
-    m->lambda = zeros((size_t)m->nm);
-    m->Gm = zeros((size_t)m->nm * m->nm);
-    m->phi_bit = zeros((size_t)m->nm);
-    m->phi_top = zeros((size_t)m->nm);
-    if (!m->phi || !m->lambda || !m->Gm || !m->phi_bit || !m->phi_top) return 1;
-    for (fam = 0; fam < FAMILIES; fam++) {
-        int k = m->family_n[fam], status;
-        const int *idx = m->family[fam];
-        double *kk = zeros((size_t)k * k), *mm = zeros((size_t)k * k), *w = zeros((size_t)k), *z = zeros((size_t)k * k);
-        if (!kk || !mm || !w || !z) {
-            free(kk), free(mm), free(w), free(z);
-            return 1;
+    int want[FAMILIES], f, i, j;
+    want[FAMILY_AXIAL] = nf, want[FAMILY_TORSION] = nf, want[FAMILY_BENDING] = m->lateral ? 2 * nf : 0;
+    m->nm = 0;
+    for (f = 0; f < FAMILIES; f++) {
+        int k = m->layout.size[f], status;
+        double *kk, *mm, *w, *z;
+        m->mode_offset[f] = m->nm;
+        m->modes[f] = want[f] < k ? want[f] : k;
+        m->nm += m->modes[f];
+        if (!m->modes[f]) continue;
+        kk = zeros((size_t)k * k), mm = zeros((size_t)k * k), w = zeros((size_t)k), z = zeros((size_t)k * k);
+        m->phi[f] = zeros((size_t)k * m->modes[f]);
+        m->lambda = (double *)realloc(m->lambda, (size_t)m->nm * sizeof *m->lambda);
+        status = !kk || !mm || !w || !z || !m->phi[f] || !m->lambda ? 3 : 0;
+        if (!status) {
+            family_block(m, m->K, f, kk);
+            family_block(m, m->M, f, mm);
+            status = generalized_eigen(k, kk, mm, w, z);
         }
-        sub_block(m, m->K, idx, k, kk);
-        sub_block(m, m->M, idx, k, mm);
-        status = generalized_eigen(k, kk, mm, w, z);
-        for (j = 0; j < want[fam] && status == 0; j++, col++) {
-            m->lambda[col] = fmax(w[j], 0.0);
-            for (i = 0; i < k; i++) m->phi[(size_t)idx[i] * m->nm + col] = z[i * k + j];
-        }
+        if (!status)
+            for (j = 0; j < m->modes[f]; j++) {
+                m->lambda[m->mode_offset[f] + j] = fmax(w[j], 0.0);
+                for (i = 0; i < k; i++) m->phi[f][(size_t)i * m->modes[f] + j] = z[i * k + j];
+            }
         free(kk), free(mm), free(w), free(z);
         if (status) {
             instance_log(m->inst, fmi2Error, LOG_STATUS_ERROR, "fe: the modal analysis failed (code %d)", status);
             return 1;
         }
     }
-    for (j = 0; j < m->nm; j++) {
-        m->phi_bit[j] = m->phi[(size_t)m->bit_phi * m->nm + j];
-        if (m->torque_mode) m->phi_top[j] = m->phi[(size_t)m->top_phi * m->nm + j];
-    }
-    /* Gm = Phi^T G Phi */
-    for (i = 0; i < m->nm; i++) {
-        for (l = 0; l < m->n; l++) m->tmp[l] = m->phi[(size_t)l * m->nm + i];
-        band_matvec(m->n, m->bw, m->G, m->tmp, m->r);
-        project(m, m->r, m->Gm + (size_t)i * m->nm); /* row i of Gm^T */
-    }
-    for (i = 0; i < m->nm; i++)
-        for (j = 0; j < i; j++) {
-            double t = m->Gm[i * m->nm + j];
-            m->Gm[i * m->nm + j] = m->Gm[j * m->nm + i];
-            m->Gm[j * m->nm + i] = t;
+    m->phi_bit = zeros((size_t)m->nm), m->phi_top = zeros((size_t)m->nm);
+    if (!m->phi_bit || !m->phi_top) return 1;
+    {
+        int o = m->layout.offset[FAMILY_TORSION], nt = m->modes[FAMILY_TORSION], mo = m->mode_offset[FAMILY_TORSION];
+        for (j = 0; j < nt; j++) {
+            m->phi_bit[mo + j] = m->phi[FAMILY_TORSION][(size_t)(m->bit_phi - o) * nt + j];
+            if (m->torque_mode) m->phi_top[mo + j] = m->phi[FAMILY_TORSION][(size_t)(m->top_phi - o) * nt + j];
         }
+    }
+    if (m->modes[FAMILY_BENDING]) { /* Gm = Phi_b^T G_b Phi_b */
+        int nb = m->modes[FAMILY_BENDING], k = m->layout.size[FAMILY_BENDING], o = m->layout.offset[FAMILY_BENDING];
+        m->Gm = zeros((size_t)nb * nb);
+        if (!m->Gm) return 1;
+        for (j = 0; j < nb; j++) {
+            int l;
+            memset(m->tmp, 0, (size_t)m->n * sizeof *m->tmp);
+            for (i = 0; i < k; i++) m->tmp[o + i] = m->phi[FAMILY_BENDING][(size_t)i * nb + j];
+            blocks_matvec(&m->layout, m->G, m->tmp, m->r);
+            for (i = 0; i < nb; i++) {
+                double s = 0;
+                for (l = 0; l < k; l++) s += m->phi[FAMILY_BENDING][(size_t)l * nb + i] * m->r[o + l];
+                m->Gm[i * nb + j] = s;
+            }
+        }
+    }
     return 0;
 }
 
@@ -624,9 +719,9 @@ static int build_mesh(Fe *m, Instance *inst)
     m->nn = m->ne + 1;
     m->el = (FeElement *)calloc((size_t)m->ne, sizeof *m->el);
     m->free_of = (int *)calloc((size_t)(6 * m->nn), sizeof *m->free_of);
+    m->local_of = (int *)calloc((size_t)(6 * m->nn), sizeof *m->local_of);
     locked = (int *)calloc((size_t)m->nn, sizeof *locked);
-    for (f = 0; f < FAMILIES; f++) m->family[f] = (int *)calloc((size_t)(6 * m->nn), sizeof(int));
-    if (!m->el || !m->free_of || !locked || !m->family[0] || !m->family[1] || !m->family[2]) {
+    if (!m->el || !m->free_of || !m->local_of || !locked) {
         free(locked);
         return 1;
     }
@@ -663,30 +758,38 @@ static int build_mesh(Fe *m, Instance *inst)
         double height = inst->values[VR_stabilizer_1_height + s];
         if (height > 0) locked[nearest_node(m, length - height)] = 1;
     }
+    /* free DOFs family by family, node by node within a family */
+    for (i = 0; i < 6 * m->nn; i++) m->free_of[i] = -1;
     m->n = 0;
-    for (i = 0; i < m->nn; i++)
-        for (j = 0; j < FE_NODE_DOFS; j++) {
-            int fixed = 0;
-            if (i == 0) fixed = !(j == FE_PHI && m->torque_mode);
-            else if (locked[i] && (j == FE_V || j == FE_W)) fixed = 1;
-            m->free_of[6 * i + j] = fixed ? -1 : m->n++;
-            if (!fixed) {
-                f = family_of(j);
-                m->family[f][m->family_n[f]++] = m->free_of[6 * i + j];
+    m->layout.count = FAMILIES;
+    for (f = 0; f < FAMILIES; f++) {
+        m->layout.offset[f] = m->n;
+        for (i = 0; i < m->nn; i++)
+            for (j = 0; j < FE_NODE_DOFS; j++) {
+                int fixed = 0;
+                if (family_of(j) != f) continue;
+                if (i == 0) fixed = !(j == FE_PHI && m->torque_mode);
+                else if (locked[i] && (j == FE_V || j == FE_W)) fixed = 1;
+                if (fixed) continue;
+                m->local_of[m->n] = j;
+                m->free_of[6 * i + j] = m->n++;
             }
-        }
-    free(locked);
-    m->bw = 0;
-    for (e = 0; e < m->ne; e++) {
-        int lo = m->n, hi = -1;
-        for (j = 0; j < NE; j++) {
-            int k = m->free_of[6 * e + j];
-            if (k < 0) continue;
-            if (k < lo) lo = k;
-            if (k > hi) hi = k;
-        }
-        if (hi - lo > m->bw) m->bw = hi - lo;
+        m->layout.size[f] = m->n - m->layout.offset[f];
+        m->layout.bw[f] = 0;
     }
+    free(locked);
+    for (e = 0; e < m->ne; e++)
+        for (f = 0; f < FAMILIES; f++) {
+            int lo = m->n, hi = -1;
+            for (j = 0; j < NE; j++) {
+                int k = m->free_of[6 * e + j];
+                if (k < 0 || family_of(j % FE_NODE_DOFS) != f) continue;
+                if (k < lo) lo = k;
+                if (k > hi) hi = k;
+            }
+            if (hi - lo > m->layout.bw[f]) m->layout.bw[f] = hi - lo;
+        }
+    blocks_layout(&m->layout);
     m->bit_phi = m->free_of[6 * (m->nn - 1) + FE_PHI];
     m->bit_u = m->free_of[6 * (m->nn - 1) + FE_U];
     m->top_phi = m->torque_mode ? m->free_of[FE_PHI] : -1;
@@ -695,32 +798,38 @@ static int build_mesh(Fe *m, Instance *inst)
 
 static int assemble(Fe *m)
 {
-    size_t band = (size_t)m->n * (size_t)(2 * m->bw + 1);
+    size_t band = m->layout.total;
     int e, i, j;
+    double ge[NE * NE];
     m->me = zeros((size_t)m->ne * NE * NE);
     m->ke = zeros((size_t)m->ne * NE * NE);
-    m->ge = zeros((size_t)m->ne * NE * NE);
     m->M = zeros(band), m->K = zeros(band), m->G = zeros(band), m->Mlu = zeros(band);
-    if (!m->me || !m->ke || !m->ge || !m->M || !m->K || !m->G || !m->Mlu) return 1;
+    if (!m->me || !m->ke || !m->M || !m->K || !m->G || !m->Mlu) return 1;
     for (e = 0; e < m->ne; e++) {
-        double *me = m->me + (size_t)e * NE * NE, *ke = m->ke + (size_t)e * NE * NE, *ge = m->ge + (size_t)e * NE * NE;
+        double *me = m->me + (size_t)e * NE * NE, *ke = m->ke + (size_t)e * NE * NE;
         fe_element_matrices(&m->el[e], &m->mat, me, ke, ge);
         for (i = 0; i < NE; i++) {
             int a = m->free_of[6 * e + i];
             if (a < 0) continue;
             for (j = 0; j < NE; j++) {
                 int b = m->free_of[6 * e + j];
+                double *pm;
                 if (b < 0) continue;
-                BAND_AT(m->M, m->bw, a, b) += me[i * NE + j];
-                BAND_AT(m->K, m->bw, a, b) += ke[i * NE + j];
-                BAND_AT(m->G, m->bw, a, b) += ge[i * NE + j];
+                pm = blocks_at(&m->layout, m->M, a, b);
+                if (!pm) { /* the families do not couple in the linear system */
+                    if (me[i * NE + j] != 0.0 || ke[i * NE + j] != 0.0 || ge[i * NE + j] != 0.0) return 1;
+                    continue;
+                }
+                *pm += me[i * NE + j];
+                *blocks_at(&m->layout, m->K, a, b) += ke[i * NE + j];
+                *blocks_at(&m->layout, m->G, a, b) += ge[i * NE + j];
             }
         }
     }
-    BAND_AT(m->M, m->bw, m->bit_phi, m->bit_phi) += m->jb;
-    if (m->torque_mode) BAND_AT(m->M, m->bw, m->top_phi, m->top_phi) += m->jd;
+    *blocks_at(&m->layout, m->M, m->bit_phi, m->bit_phi) += m->jb;
+    if (m->torque_mode) *blocks_at(&m->layout, m->M, m->top_phi, m->top_phi) += m->jd;
     memcpy(m->Mlu, m->M, band * sizeof *m->M);
-    if (band_lu(m->n, m->bw, m->Mlu)) return 1;
+    if (blocks_lu(&m->layout, m->Mlu)) return 1;
     for (e = 0; e < m->ne; e++) {
         m->mass_family[FAMILY_TORSION] += m->mat.density * m->el[e].polar * m->el[e].length;
         m->mass_family[FAMILY_AXIAL] += m->mat.density * m->el[e].area * m->el[e].length;
@@ -732,37 +841,37 @@ static int assemble(Fe *m)
 
 /* ---- initial state -------------------------------------------------------------------- */
 
-/* free-DOF velocity jump of a held reference speed stepping by dw: the free DOFs keep
- * their momentum (M_ff dv_abs = -M_f,top dw), the relative rates lose dw */
-static void reference_jump(Fe *m, int local, double dw, double *v)
+/* free-DOF velocity change dv (n) of a held reference speed stepping by dw: the free
+ * DOFs keep their momentum (M_ff dv_abs = -M_f,top dw), the relative rates lose dw */
+static void reference_jump(Fe *m, int local, double dw, double *dv)
 {
-    int i, j;
+    int i, j, f = family_of(local);
     memset(m->tmp, 0, (size_t)m->n * sizeof *m->tmp);
     for (j = 0; j < NE; j++) {
         int k = m->free_of[j];
         if (k >= 0) m->tmp[k] = m->me[j * NE + local];
     }
-    band_lu_solve(m->n, m->bw, m->Mlu, m->tmp);
-    for (i = 0; i < m->n; i++) v[i] -= m->tmp[i] * dw;
-    for (i = 0; i < m->family_n[family_of(local)]; i++) v[m->family[family_of(local)][i]] -= dw;
+    blocks_lu_solve(&m->layout, m->Mlu, m->tmp);
+    for (i = 0; i < m->n; i++) dv[i] -= m->tmp[i] * dw;
+    for (i = 0; i < m->layout.size[f]; i++) dv[m->layout.offset[f] + i] -= dw;
 }
 
-/* apply nodal velocity jumps dv to the CVODE state (modal: dq' = Phi^T M dv) */
+/* add nodal velocity changes dv to the CVODE state (modal: dq' = Phi^T M dv) */
 static void add_velocity(Fe *m, double *y, const double *dv)
 {
     int i;
-    if (!m->nm) {
-        for (i = 0; i < m->n; i++) y[m->n + i] += dv[i];
+    if (!m->reduced) {
+        for (i = 0; i < m->na; i++) y[m->na + i] += dv[i];
         return;
     }
-    band_matvec(m->n, m->bw, m->M, dv, m->r);
+    blocks_matvec(&m->layout, m->M, dv, m->r);
     project(m, m->r, m->a);
     for (i = 0; i < m->nm; i++) y[m->nm + i] += m->a[i];
 }
 
 static void set_references(Fe *m, double omega, double hook)
 {
-    double *dv = m->v;
+    double *dv = m->f; /* scratch */
     memset(dv, 0, (size_t)m->n * sizeof *dv);
     if (!m->torque_mode && omega != m->omega_ref) reference_jump(m, FE_PHI, omega - m->omega_ref, dv);
     if (hook != m->hook_v) reference_jump(m, FE_U, hook - m->hook_v, dv);
@@ -774,34 +883,33 @@ static void set_references(Fe *m, double omega, double hook)
 /* nodal initial displacements and velocities -> CVODE state (modal: q = Phi^T M x) */
 static void set_state(Fe *m, const double *x, const double *v)
 {
-    if (!m->nm) {
-        memcpy(m->y, x, (size_t)m->n * sizeof *x);
-        memcpy(m->y + m->n, v, (size_t)m->n * sizeof *v);
+    if (!m->reduced) {
+        memcpy(m->y, x, (size_t)m->na * sizeof *x);
+        memcpy(m->y + m->na, v, (size_t)m->na * sizeof *v);
         return;
     }
-    band_matvec(m->n, m->bw, m->M, x, m->r);
+    blocks_matvec(&m->layout, m->M, x, m->r);
     project(m, m->r, m->y);
-    band_matvec(m->n, m->bw, m->M, v, m->r);
+    blocks_matvec(&m->layout, m->M, v, m->r);
     project(m, m->r, m->y + m->nm);
 }
 
-/* static lateral deflection under the force at the node nearest mid pipe */
+/* The bending stiffness must be positive definite (the compressed part must not
+ * buckle); then the static lateral deflection under the force at the node nearest
+ * mid pipe is added to x.  Returns 2 if the string buckles. */
 static int lateral_deflection(Fe *m, Instance *inst, double *x)
 {
-    const int *idx = m->family[FAMILY_BENDING];
-    int k = m->family_n[FAMILY_BENDING], node = nearest_node(m, 0.5 * V(inst, pipe_length)), i, l;
-    int target = m->free_of[6 * node + FE_V];
+    int f = FAMILY_BENDING, k = m->layout.size[f], o = m->layout.offset[f], i, l;
+    int target = m->free_of[6 * nearest_node(m, 0.5 * V(inst, pipe_length)) + FE_V];
     double *kk = zeros((size_t)k * k), *b = zeros((size_t)k);
     int status = 1;
     if (!kk || !b) goto done;
-    sub_block(m, m->K, idx, k, kk);
-    if (dense_cholesky(k, kk)) {
-        status = 2;
-        goto done;
-    }
+    family_block(m, m->K, f, kk);
+    status = 2;
+    if (dense_cholesky(k, kk)) goto done;
     status = 0;
     if (target < 0 || V(inst, lateral_initial_force) == 0.0) goto done;
-    for (i = 0; i < k; i++) b[i] = idx[i] == target ? V(inst, lateral_initial_force) : 0.0;
+    b[target - o] = V(inst, lateral_initial_force);
     for (i = 0; i < k; i++) {
         for (l = 0; l < i; l++) b[i] -= kk[i * k + l] * b[l];
         b[i] /= kk[i * k + i];
@@ -810,7 +918,7 @@ static int lateral_deflection(Fe *m, Instance *inst, double *x)
         for (l = i + 1; l < k; l++) b[i] -= kk[l * k + i] * b[l];
         b[i] /= kk[i * k + i];
     }
-    for (i = 0; i < k; i++) x[idx[i]] += b[i];
+    for (i = 0; i < k; i++) x[o + i] += b[i];
 done:
     free(kk), free(b);
     return status;
@@ -818,19 +926,17 @@ done:
 
 static void read_inputs(Fe *m, const Instance *inst)
 {
+    Friction before = m->friction;
     m->wob_in = V(inst, wob_setpoint);
     m->mud = V(inst, mud_torque);
     m->drive_torque = V(inst, drive_torque);
     m->kf = V(inst, formation_stiffness);
     m->x0 = V(inst, depth_of_cut_amplitude);
-    {
-        Friction before = m->friction;
-        friction_read(&m->friction, inst);
-        if (!m->peak_known || before.law != m->friction.law || before.alpha1 != m->friction.alpha1 ||
-            before.alpha2 != m->friction.alpha2)
-            m->peak_speed = peak_speed(&m->friction);
-        m->peak_known = 1;
-    }
+    friction_read(&m->friction, inst);
+    if (!m->peak_known || before.law != m->friction.law || before.alpha1 != m->friction.alpha1 ||
+        before.alpha2 != m->friction.alpha2)
+        m->peak_speed = peak_speed(&m->friction);
+    m->peak_known = 1;
 }
 
 static int rhs_inputs_changed(const Fe *m, const Instance *inst)
@@ -843,50 +949,44 @@ static int rhs_inputs_changed(const Fe *m, const Instance *inst)
            (!m->torque_mode && m->omega_ref != V(inst, drive_speed)) || m->hook_v != V(inst, hook_speed);
 }
 
-static int initial_state(Fe *m, Instance *inst)
+/* nodal initial state into x, v: rest, or uniform rotation twisted by the steady
+ * bit torque (and the axial static deflection under the WOB in excess of the
+ * static WOB); plus the lateral deflection */
+static int initial_nodal_state(Fe *m, Instance *inst, double *x, double *v)
 {
-    double *x = m->x, *v = m->v, omega = V(inst, drive_speed), torque = 0.0, wob = m->wob_in, theta = 0.0;
+    double omega = V(inst, drive_speed), torque = 0.0, wob = m->wob_in, theta = 0.0;
     int i, e, it, status;
     memset(x, 0, (size_t)m->n * sizeof *x);
     memset(v, 0, (size_t)m->n * sizeof *v);
     if (V(inst, initial_state) == InitialState_steady) {
-        /* uniform rotation, twisted by the steady bit torque; the axial static
-         * deflection under the WOB in excess of the static WOB */
-        for (it = 0; it < 3; it++) {
-            double c = 0.0;
+        double compliance = 0.0, ct = 0.0, ca = 0.0;
+        for (e = 0; e < m->ne; e++) compliance += m->el[e].length / (m->mat.shear * m->el[e].polar);
+        for (it = 0; it < 3; it++) { /* the WOB law depends on the bit angle */
             wob = wob_at(m, theta);
             torque = bit_torque(m, wob, omega, NULL) + m->cb * omega + m->mud;
-            for (e = 0; e < m->ne; e++) c += m->el[e].length / (m->mat.shear * m->el[e].polar);
-            theta = -torque * c;
+            theta = -torque * compliance;
         }
-        {
-            double ct = 0.0, ca = 0.0;
-            for (e = 0; e < m->ne; e++) {
-                int kp = m->free_of[6 * (e + 1) + FE_PHI], ku = m->free_of[6 * (e + 1) + FE_U];
-                ct += m->el[e].length / (m->mat.shear * m->el[e].polar);
-                ca += m->el[e].length / (m->mat.youngs * m->el[e].area);
-                x[kp] = -torque * ct;
-                x[ku] = -(wob - m->wob_static) * ca;
-            }
+        for (e = 0; e < m->ne; e++) {
+            ct += m->el[e].length / (m->mat.shear * m->el[e].polar);
+            ca += m->el[e].length / (m->mat.youngs * m->el[e].area);
+            x[m->free_of[6 * (e + 1) + FE_PHI]] = -torque * ct;
+            x[m->free_of[6 * (e + 1) + FE_U]] = -(wob - m->wob_static) * ca;
         }
         if (m->torque_mode)
-            for (i = 0; i < m->family_n[FAMILY_TORSION]; i++) v[m->family[FAMILY_TORSION][i]] = omega;
+            for (i = 0; i < m->layout.size[FAMILY_TORSION]; i++) v[m->layout.offset[FAMILY_TORSION] + i] = omega;
         m->omega_ref = m->torque_mode ? 0.0 : omega;
     }
     status = lateral_deflection(m, inst, x);
-    if (status == 2) {
+    if (status == 2)
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
                      "fmi2ExitInitializationMode: fe: the string buckles laterally: its bending stiffness is not "
                      "positive definite with the neutral point %.6g m above the bit (wob_setpoint = %g N); lock the "
                      "compressed section with stabilizer_1_height..stabilizer_4_height or lower wob_setpoint",
                      m->neutral_height, m->wob_static);
-        return 1;
-    }
-    if (status) return 1;
-    set_state(m, x, v);
-    /* the top starts at the held speeds; a non-zero start value is a step at t0 */
-    set_references(m, omega, V(inst, hook_speed));
-    return 0;
+    m->lateral = 0;
+    for (i = m->layout.offset[FAMILY_BENDING]; i < m->n; i++)
+        if (x[i] != 0.0) m->lateral = 1;
+    return status;
 }
 
 /* ---- stepping ------------------------------------------------------------------------ */
@@ -921,7 +1021,6 @@ static int fe_step(Instance *inst, void *model, double t_end)
 static int fe_lazy_output(Instance *inst, void *model, unsigned int vr, double *value)
 {
     Fe *m = (Fe *)model;
-    (void)inst;
     if (vr == VR_string_energy) {
         *value = stored_energy(m);
         return 1;
@@ -1033,27 +1132,24 @@ static void fe_free(void *model)
     int f;
     if (!m) return;
     solver_free(m->solver);
-    free(m->el), free(m->me), free(m->ke), free(m->ge), free(m->free_of);
-    for (f = 0; f < FAMILIES; f++) free(m->family[f]);
+    free(m->el), free(m->me), free(m->ke), free(m->free_of), free(m->local_of);
     free(m->M), free(m->K), free(m->G), free(m->Mlu);
-    free(m->phi), free(m->lambda), free(m->Gm), free(m->phi_bit), free(m->phi_top);
+    for (f = 0; f < FAMILIES; f++) free(m->phi[f]);
+    free(m->lambda), free(m->Gm), free(m->phi_bit), free(m->phi_top);
     free(m->A), free(m->pivot), free(m->y);
     free(m->x), free(m->v), free(m->a), free(m->f), free(m->r), free(m->tmp), free(m->yd);
     free(m);
 }
 
+/* calculated parameters: torsional (top clamped: the drive DOF of torque mode left
+ * out, it comes first in its family) and axial frequencies, top clamped, bit free */
 static int compute_frequencies(Fe *m, Instance *inst)
 {
     double omega[5];
-    int i, k = 0, *idx = (int *)calloc((size_t)m->family_n[FAMILY_TORSION] + 1, sizeof *idx), status;
-    if (!idx) return 1;
-    /* top clamped, bit free: the torsion family without the drive DOF */
-    for (i = 0; i < m->family_n[FAMILY_TORSION]; i++)
-        if (m->family[FAMILY_TORSION][i] != m->top_phi) idx[k++] = m->family[FAMILY_TORSION][i];
-    status = family_frequencies(m, idx, k, omega, 5);
-    free(idx);
+    int i, status;
+    status = family_frequencies(m, FAMILY_TORSION, m->torque_mode ? 1 : 0, omega, 5);
     for (i = 0; i < 5; i++) inst->values[VR_torsional_frequency_1 + i] = omega[i];
-    status |= family_frequencies(m, m->family[FAMILY_AXIAL], m->family_n[FAMILY_AXIAL], omega, 5);
+    status |= family_frequencies(m, FAMILY_AXIAL, 0, omega, 5);
     for (i = 0; i < 5; i++) inst->values[VR_axial_frequency_1 + i] = omega[i];
     if (status) instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the modal analysis failed");
     return status;
@@ -1064,7 +1160,7 @@ static int fe_create(Instance *inst, void **model)
     Fe *m = (Fe *)calloc(1, sizeof *m);
     SolverConfig config;
     double *atol;
-    int i, nx;
+    int i, f, nx;
     if (!m) return 1;
     *model = m;
     m->inst = inst;
@@ -1076,7 +1172,7 @@ static int fe_create(Instance *inst, void **model)
     m->omega_bending = V(inst, drive_speed);
     read_inputs(m, inst);
     if (build_mesh(m, inst) || assemble(m)) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: out of memory for the mesh");
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the mesh could not be built (out of memory)");
         return 1;
     }
     m->x = zeros((size_t)m->n), m->v = zeros((size_t)m->n), m->a = zeros((size_t)m->n);
@@ -1085,47 +1181,48 @@ static int fe_create(Instance *inst, void **model)
     V(inst, neutral_point_height) = m->neutral_height;
     V(inst, fe_dofs) = m->n;
     if (compute_frequencies(m, inst)) return 1;
-    if (V(inst, fe_modes) > 0 && build_modes(m, (int)V(inst, fe_modes))) return 1;
-    nx = m->nm ? m->nm : m->n;
+    if (initial_nodal_state(m, inst, m->x, m->v)) return 1;
+    /* the integrated blocks */
+    m->active = m->layout;
+    m->active.count = m->lateral ? FAMILIES : FAMILY_BENDING;
+    blocks_layout(&m->active);
+    m->na = m->lateral ? m->n : m->layout.offset[FAMILY_BENDING];
+    m->reduced = V(inst, fe_modes) > 0;
+    if (m->reduced && build_modes(m, (int)V(inst, fe_modes))) return 1;
+    nx = m->reduced ? m->nm : m->na;
     m->ns = 2 * nx;
     m->y = zeros((size_t)m->ns), m->yd = zeros((size_t)m->ns);
-    m->A = zeros(m->nm ? (size_t)m->nm * m->nm : (size_t)m->n * (size_t)(2 * m->bw + 1));
+    m->A = zeros(m->reduced ? (size_t)m->nm * m->nm : m->layout.total);
     m->pivot = (int *)calloc((size_t)(m->nm + 1), sizeof *m->pivot);
     atol = zeros((size_t)m->ns);
     if (!m->y || !m->yd || !m->A || !m->pivot || !atol) {
         free(atol);
         return 1;
     }
-    if (initial_state(m, inst)) {
-        free(atol);
-        return 1;
-    }
+    set_state(m, m->x, m->v);
+    /* the top starts at the held speeds; a non-zero start value is a step at t0 */
+    set_references(m, V(inst, drive_speed), V(inst, hook_speed));
 
+    memset(&config, 0, sizeof config);
     config.rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
     /* absolute tolerances from typical magnitudes: 1 rad of twist, 1 mm axially and
-     * laterally, 1e-5 rad of bending rotation (per second for the rates) */
-    for (i = 0; i < 6 * m->nn; i++) /* local DOF type of each free DOF, kept in pivot-free scratch */
-        if (m->free_of[i] >= 0 && !m->nm) m->yd[m->free_of[i]] = i % FE_NODE_DOFS;
+     * laterally, 1e-5 rad of bending rotation (and per second for the rates); modal
+     * coordinates carry the square root of their family's mass */
     for (i = 0; i < nx; i++) {
         double scale;
-        if (m->nm) { /* build_modes order: N axial, N torsional, 2N bending modes */
-            int nf = (int)V(inst, fe_modes);
-            int fam = i < nf ? FAMILY_AXIAL : i < 2 * nf ? FAMILY_TORSION : FAMILY_BENDING;
-            scale = (fam == FAMILY_TORSION ? 1.0 : 1e-3) * sqrt(m->mass_family[fam]);
+        if (m->reduced) {
+            for (f = FAMILIES - 1; f > 0 && i < m->mode_offset[f]; f--) continue;
+            scale = (f == FAMILY_TORSION ? 1.0 : 1e-3) * sqrt(m->mass_family[f]);
         } else {
-            int local = (int)m->yd[i];
+            int local = m->local_of[i];
             scale = local == FE_PHI ? 1.0 : (local == FE_TY || local == FE_TZ) ? 1e-5 : 1e-3;
         }
         atol[i] = atol[nx + i] = ATOL_FACTOR * config.rtol * scale;
     }
     config.n = m->ns;
-    config.nroots = 0;
     config.method = SOLVER_BDF_USER;
-    config.upper_bandwidth = config.lower_bandwidth = 0;
     config.atol = atol;
-    config.max_step = 0.0;
     config.rhs = rhs;
-    config.roots = NULL;
     config.lin_setup = lin_setup;
     config.lin_solve = lin_solve;
     config.user = m;
@@ -1139,7 +1236,7 @@ static int fe_create(Instance *inst, void **model)
 static void fe_log_statistics(Instance *inst, void *model)
 {
     (void)inst;
-    solver_log_statistics(((Fe *)model)->solver, ((Fe *)model)->nm ? "fe reduced order" : "fe");
+    solver_log_statistics(((Fe *)model)->solver, ((Fe *)model)->reduced ? "fe reduced order" : "fe");
 }
 
 const ModelOps FE_MODEL = {

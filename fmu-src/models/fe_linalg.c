@@ -53,6 +53,66 @@ void band_lu_solve(int n, int bw, const double *lu, double *b)
     }
 }
 
+/* ---- block-diagonal band ------------------------------------------------------------- */
+
+void blocks_layout(BlockLayout *l)
+{
+    int b;
+    l->total = 0;
+    for (b = 0; b < l->count; b++) {
+        l->start[b] = l->total;
+        l->total += (size_t)l->size[b] * (size_t)(2 * l->bw[b] + 1);
+    }
+}
+
+double *blocks_at(const BlockLayout *l, double *a, int i, int j)
+{
+    int b;
+    for (b = 0; b < l->count; b++) {
+        int o = l->offset[b];
+        if (i >= o && i < o + l->size[b]) {
+            if (j < o || j >= o + l->size[b] || j - i > l->bw[b] || i - j > l->bw[b]) return NULL;
+            return &BAND_AT(a + l->start[b], l->bw[b], i - o, j - o);
+        }
+    }
+    return NULL;
+}
+
+static int all_zero(const double *x, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (x[i] != 0.0) return 0;
+    return 1;
+}
+
+void blocks_matvec(const BlockLayout *l, const double *a, const double *x, double *y)
+{
+    int b;
+    for (b = 0; b < l->count; b++) {
+        int o = l->offset[b], n = l->size[b];
+        if (all_zero(x + o, n)) memset(y + o, 0, (size_t)n * sizeof *y);
+        else band_matvec(n, l->bw[b], a + l->start[b], x + o, y + o);
+    }
+}
+
+int blocks_lu(const BlockLayout *l, double *a)
+{
+    int b;
+    for (b = 0; b < l->count; b++)
+        if (band_lu(l->size[b], l->bw[b], a + l->start[b])) return 1;
+    return 0;
+}
+
+void blocks_lu_solve(const BlockLayout *l, const double *lu, double *x)
+{
+    int b;
+    for (b = 0; b < l->count; b++) {
+        int o = l->offset[b], n = l->size[b];
+        if (!all_zero(x + o, n)) band_lu_solve(n, l->bw[b], lu + l->start[b], x + o);
+    }
+}
+
 /* ---- dense --------------------------------------------------------------------- */
 
 int dense_lu(int n, double *a, int *pivot)

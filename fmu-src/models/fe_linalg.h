@@ -16,6 +16,24 @@ int band_lu(int n, int bw, double *a);
 /* solve LU x = b in place (b becomes x) */
 void band_lu_solve(int n, int bw, const double *lu, double *b);
 
+/* Block-diagonal matrices of band blocks: block b covers the rows and columns
+ * offset[b] .. offset[b] + size[b] - 1 with half bandwidth bw[b], stored as a band
+ * matrix from a + start[b].  The operations skip a block whose input is all zero
+ * (its output is then exactly zero), so an unexcited block costs nothing. */
+#define MAX_BLOCKS 3
+typedef struct {
+    int count, offset[MAX_BLOCKS], size[MAX_BLOCKS], bw[MAX_BLOCKS];
+    size_t start[MAX_BLOCKS], total;
+} BlockLayout;
+
+/* fill start[] and total from count, offset, size, bw */
+void blocks_layout(BlockLayout *l);
+/* the entry (i, j), or NULL if it lies outside the blocks' bands */
+double *blocks_at(const BlockLayout *l, double *a, int i, int j);
+void blocks_matvec(const BlockLayout *l, const double *a, const double *x, double *y);
+int blocks_lu(const BlockLayout *l, double *a);
+void blocks_lu_solve(const BlockLayout *l, const double *lu, double *b);
+
 /* LU with partial pivoting in place; returns 1 if singular */
 int dense_lu(int n, double *a, int *pivot);
 void dense_lu_solve(int n, const double *lu, const int *pivot, double *b);
