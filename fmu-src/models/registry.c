@@ -4,11 +4,13 @@
 #include "../instance.h"
 
 extern const ModelOps DLPM_MODEL;
+extern const ModelOps LUMPED_MODEL;
 
 const ModelOps *model_ops(const Instance *inst)
 {
     switch ((int)V(inst, model)) {
     case ModelKind_dlpm: return &DLPM_MODEL;
+    case ModelKind_lumped: return &LUMPED_MODEL;
     default: return NULL;
     }
 }

@@ -1,0 +1,32 @@
+/* Richard-Germay-Detournay bit-rock law (physics.md): cutting forces proportional
+ * to the depth of cut, wear-flat contact forces that do not depend on it. */
+#include "bit_rock.h"
+
+#define PI 3.141592653589793
+
+double rgd_depth_of_cut(const BitRock *b, DelayBuffer *surface, double depth, double phi)
+{
+    return b->blades * (depth - delay_at(surface, phi - 2 * PI / b->blades));
+}
+
+/* wear-flat engagement: 0 off bottom, growing over d_contact, then full */
+static double engagement(const BitRock *b, Contact mode, double d)
+{
+    return mode == CONTACT_OFF ? 0.0 : mode == CONTACT_PARTIAL ? d / b->d_contact : 1.0;
+}
+
+double rgd_wob(const BitRock *b, Contact mode, double d)
+{
+    if (mode == CONTACT_OFF) return 0.0;
+    return b->zeta * b->eps * b->a * d + engagement(b, mode, d) * b->sigma * b->a * b->wear;
+}
+
+double rgd_torque(const BitRock *b, Contact mode, double d)
+{
+    double contact;
+    if (mode == CONTACT_OFF) return 0.0;
+    contact = engagement(b, mode, d) * b->sigma * b->a * b->wear;
+    return 0.5 * b->eps * b->a * b->a * d + 0.5 * b->mu * b->gamma * b->a * contact;
+}
+
+double rgd_steady_depth(double omega, double v) { return 2 * PI * v / omega; }
