@@ -16,7 +16,10 @@ eps = 60 MPa, zeta = 0.6, sigma = 60 MPa, mu = 0.6, gamma = 1, N = 4; 2000 m of
 0.127/0.108 m pipe, E/G = 200/77 GPa, rho = 8000 kg/m3) lumped the same way:
 GJ/L = 469 N.m/rad, rho J L = 195 kg.m2, EA/L = 350.6 kN/m; the wear-flat length
 (not given) 1.2 mm; an axial damper of the axial line's impedance A sqrt(E rho)
-= 44.3 kN.s/m stands for the line's radiation damping.
+= 44.3 kN.s/m stands for the line's radiation damping, a bit damper of 300
+N.m.s/rad (about three times the torsional impedance J sqrt(G rho) = 96
+N.m.s/rad, chosen so that the stability boundary falls at about 100 RPM) for the
+torsional losses.
 """
 
 FEED = 30.0 / 3600.0  # m/s
@@ -37,7 +40,7 @@ RGD_CASE = dict(
     rgd_wear_flat_length=1.2e-3, rgd_friction=0.6, rgd_contact_distribution=1.0,
     lumped_inertia_1=930.0, lumped_inertia_2=97.5, lumped_inertia_3=197.5, lumped_inertia_4=0.0,
     lumped_stiffness_1=938.0, lumped_stiffness_2=938.0, lumped_damping_1=0.0, lumped_damping_2=0.0,
-    lumped_ground_damping_1=0.0, lumped_ground_damping_2=0.0, lumped_ground_damping_3=0.0,
+    lumped_ground_damping_1=0.0, lumped_ground_damping_2=0.0, lumped_ground_damping_3=300.0,
     lumped_ground_damping_4=0.0,
     axial_mass=60000.0, axial_stiffness=350640.0, axial_damping=44300.0, hook_speed=FEED, wob_setpoint=0.0,
 )
