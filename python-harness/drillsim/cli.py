@@ -66,6 +66,8 @@ def build_parser():
     demo.add_argument("--fmu", metavar="FILE", default=None,
                       help="FMU to run (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
     demo.set_defaults(func=_cmd_demo)
+    from .sweep_cli import add_sweep_commands  # sweep, critical-speed, bifurcation
+    add_sweep_commands(sub)
     return parser
 
 

@@ -1,0 +1,271 @@
+"""What a sweep worker process does with one point: run the FMU, fast.
+
+The FMU travels to the workers as bytes (:class:`FmuPackage`), so a Dask
+cluster on other machines needs no shared file system; each worker process
+unpacks it once into a temporary directory (cleaned up at exit) and keeps the
+parsed modelDescription.
+
+:func:`run_fmu` steps the FMU in Co-Simulation exactly as
+:func:`fmpy.simulate_fmu` does (same setupExperiment, start values, and
+communication points ``start + n*h``), so its records equal those of
+:func:`drillsim.fmu.simulate` bit for bit, but it reads only the outputs it is
+asked for through preallocated buffers, which makes a 90 s run at 2 ms about
+twice as fast; and it can stop a run early once its question is answered
+(``stop_when_true``: the first stuck sample after the transient).
+"""
+
+import atexit
+import ctypes
+import hashlib
+import io
+import math
+import os
+import shutil
+import tempfile
+import threading
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .fmu import SimulationError, resolve_start_values
+
+__all__ = ["FmuPackage", "unpacked_fmu", "run_fmu"]
+
+_FMI2_WARNING = 1
+_STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+
+
+@dataclass(frozen=True)
+class FmuPackage:
+    """An FMU file's bytes, with their SHA-256 (the key of the workers' cache)."""
+
+    data: bytes
+    digest: str
+    name: str = "Drillstring.fmu"
+
+    @classmethod
+    def from_path(cls, path):
+        """Read an .fmu file."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"no FMU at {path} (build it with 'make fmu' or set "
+                                    "DRILLSIM_FMU to an FMU file)")
+        data = path.read_bytes()
+        return cls(data, hashlib.sha256(data).hexdigest(), path.name)
+
+
+class _Unpacked:
+    def __init__(self, package):
+        self.dir = tempfile.mkdtemp(prefix=f"drillsim-fmu-{package.digest[:12]}-")
+        with zipfile.ZipFile(io.BytesIO(package.data)) as z:
+            z.extractall(self.dir)
+        from fmpy import read_model_description
+        self.md = read_model_description(self.dir, validate=False)
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.identifier = self.md.coSimulation.modelIdentifier
+
+
+# One unpacked copy per FMU digest and process; removed when the process exits.
+_cache = {}
+_cache_lock = threading.Lock()
+
+
+def _cleanup():
+    for u in _cache.values():
+        shutil.rmtree(u.dir, ignore_errors=True)
+
+
+atexit.register(_cleanup)
+
+
+def unpacked_fmu(package):
+    """This process's unpacked copy of ``package`` (directory ``.dir``, modelDescription ``.md``)."""
+    with _cache_lock:
+        u = _cache.get(package.digest)
+        if u is None:
+            u = _cache[package.digest] = _Unpacked(package)
+        return u
+
+
+def _raw(dll, name, argtypes):
+    """A private ctypes handle of an FMI function (fmpy's own handles stay untouched)."""
+    f = dll[name]
+    f.argtypes = argtypes
+    f.restype = ctypes.c_int
+    return f
+
+
+def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0,
+            stop_when_true=None):
+    """Simulate the FMU with constant inputs and record some outputs at every step.
+
+    Parameters
+    ----------
+    package : FmuPackage
+    start_values : dict
+        Parameter and input values by name, SI units; enumerations by item name
+        or value (as for :func:`drillsim.fmu.simulate`).
+    stop_time, step_size, start_time : float, s
+        Communication points are ``start_time + n*step_size`` (the last one
+        clipped to ``stop_time``), as in :func:`fmpy.simulate_fmu`.
+    outputs : list of str
+        Real or Boolean variables to record; names the FMU lacks are left out
+        of the result and listed in ``info['missing']``.
+    stop_when_true : (str, float), optional
+        ``(boolean_output, t_from)``: stop at the first communication point at
+        or after ``t_from`` where that output is true (e.g. the first stuck
+        sample after the transient).
+
+    Returns
+    -------
+    (numpy structured array, dict)
+        The record: 'time' [s] then one field per output, up to the last
+        communication point simulated; and ``info``: 'stopped_early' (bool),
+        'missing' (names of requested outputs the FMU lacks).
+
+    Raises
+    ------
+    SimulationError
+        An FMI call returned discard/error/fatal; the message carries the FMU's log.
+    ValueError
+        Unknown variable or enumeration item, bad step sizes.
+    """
+    u = unpacked_fmu(package)
+    values = resolve_start_values(u.md, start_values)
+    if not step_size > 0:
+        raise ValueError(f"step_size ({step_size} s) must be positive")
+    if not stop_time > start_time:
+        raise ValueError(f"stop_time ({stop_time} s) must be after start_time ({start_time} s)")
+
+    real_vr, bool_vr, fields, missing = [], [], [], []
+    for name in outputs:
+        v = u.variables.get(name)
+        if v is None:
+            missing.append(name)
+        elif v.type == "Real":
+            real_vr.append((name, v.valueReference))
+        elif v.type == "Boolean":
+            bool_vr.append((name, v.valueReference))
+        else:
+            raise ValueError(f"run_fmu records Real and Boolean outputs only, not {name} ({v.type})")
+    stop_flag = None
+    if stop_when_true is not None:
+        names = [n for n, _ in bool_vr]
+        if stop_when_true[0] not in names:
+            raise ValueError(f"stop_when_true names {stop_when_true[0]}, which is not a recorded "
+                             "Boolean output")
+        stop_flag = (names.index(stop_when_true[0]), float(stop_when_true[1]))
+
+    # the communication points, exactly as fmpy's simulateCS computes them
+    n_max = int(math.ceil((stop_time - start_time) / step_size - 1e-9)) + 1
+    log = []
+
+    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
+                           fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE)
+    from fmpy import calloc, free
+
+    def logger(env, instance, status, category, message):
+        log.append((int(status), message.decode("utf-8", "replace") if message else ""))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+
+    fmu = FMU2Slave(guid=u.md.guid, unzipDirectory=u.dir, modelIdentifier=u.identifier,
+                    instanceName="sweep")
+    vp, sz, dbl = ctypes.c_void_p, ctypes.c_size_t, ctypes.c_double
+    do_step = _raw(fmu.dll, "fmi2DoStep", [vp, dbl, dbl, ctypes.c_int])
+    get_real = _raw(fmu.dll, "fmi2GetReal", [vp, vp, sz, vp])
+    get_bool = _raw(fmu.dll, "fmi2GetBoolean", [vp, vp, sz, vp])
+
+    def fail(text):
+        errors = [m for s, m in log if s > _FMI2_WARNING] or [m for _, m in log[-5:]]
+        detail = ("\n  FMU log: " + "\n  FMU log: ".join(errors)) if errors else ""
+        return SimulationError(f"{text}{detail}")
+
+    def failed_call(call, status):
+        label = _STATUS[status] if 0 <= status < len(_STATUS) else "illegal return code"
+        return fail(f"{call} failed with status {status} ({label})")
+
+    instantiated = False
+    try:
+        try:
+            fmu.instantiate(callbacks=callbacks, loggingOn=False)
+            instantiated = True
+            fmu.setupExperiment(tolerance=None, startTime=start_time, stopTime=stop_time)
+            # the order of fmpy's apply_start_values: modelDescription order
+            for v in u.md.modelVariables:
+                if v.name in values:
+                    value = values[v.name]
+                    if v.type == "Enumeration":
+                        fmu.setInteger([v.valueReference], [int(value)])
+                    elif v.type == "Boolean":
+                        fmu.setBoolean([v.valueReference], [bool(value)])
+                    elif v.type == "Integer":
+                        fmu.setInteger([v.valueReference], [int(value)])
+                    else:
+                        fmu.setReal([v.valueReference], [float(value)])
+            fmu.enterInitializationMode()
+            fmu.exitInitializationMode()
+        except Exception as exc:  # fmpy's FMICallException names the call and its status
+            raise fail(str(exc).rstrip(".")) from exc
+
+        comp = fmu.component
+        times = np.empty(n_max)
+        reals = np.full((n_max, max(len(real_vr), 1)), np.nan)
+        bools = np.zeros((n_max, max(len(bool_vr), 1)), dtype=np.int32)
+        rvr = (ctypes.c_uint * max(len(real_vr), 1))(*[vr for _, vr in real_vr])
+        bvr = (ctypes.c_uint * max(len(bool_vr), 1))(*[vr for _, vr in bool_vr])
+        nr, nb = len(real_vr), len(bool_vr)
+        rbase, rstride = reals.ctypes.data, reals.strides[0]
+        bbase, bstride = bools.ctypes.data, bools.strides[0]
+
+        rvr_addr, bvr_addr = ctypes.addressof(rvr), ctypes.addressof(bvr)
+        flag_col, flag_from = stop_flag if stop_flag else (0, math.inf)
+        time, n, stopped = start_time, 0, False
+        while True:
+            times[n] = time
+            if nr and get_real(comp, rvr_addr, nr, rbase + n * rstride) > _FMI2_WARNING:
+                raise fail("fmi2GetReal failed")
+            if nb and get_bool(comp, bvr_addr, nb, bbase + n * bstride) > _FMI2_WARNING:
+                raise fail("fmi2GetBoolean failed")
+            if time >= flag_from and bools[n, flag_col]:
+                stopped = True
+                break
+            if time > stop_time or math.isclose(time, stop_time):
+                break
+            nxt = start_time + (n + 1) * step_size
+            if nxt > stop_time and not math.isclose(nxt, stop_time):
+                nxt = stop_time
+            status = do_step(comp, time, nxt - time, 1)
+            if status > _FMI2_WARNING:
+                raise failed_call(f"fmi2DoStep at t = {time!r} s", status)
+            n += 1
+            time = nxt
+        try:
+            fmu.terminate()
+        except Exception as exc:
+            raise fail(str(exc).rstrip(".")) from exc
+    finally:
+        if instantiated:
+            fmu.fmi2FreeInstance(fmu.component)
+        fmu.freeLibrary()
+
+    count = n + 1
+    dtype = [("time", np.float64)] + [(name, np.float64) for name, _ in real_vr] + \
+        [(name, np.bool_) for name, _ in bool_vr]
+    result = np.empty(count, dtype=dtype)
+    result["time"] = times[:count]
+    for j, (name, _) in enumerate(real_vr):
+        result[name] = reals[:count, j]
+    for j, (name, _) in enumerate(bool_vr):
+        result[name] = bools[:count, j] != 0
+    return result, {"stopped_early": stopped, "missing": missing}
+
+
+def worker_pid():
+    """The process id (for tests that check the points ran in worker processes)."""
+    return os.getpid()
