@@ -44,6 +44,7 @@ test: fmu
 
 bench: fmu
 	$(PY) bench/run_bench.py
+	$(PY) bench/run_sweep_bench.py
 
 clean:
 	rm -rf $(BUILD) dist out

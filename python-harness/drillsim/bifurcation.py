@@ -88,10 +88,8 @@ def find_peaks(x, prominence=0.0):
 def bifurcation_point(package, base, overrides, settings):
     """The task of one point (runs in a worker): the peaks of the variable after the transient."""
     name = settings["variable"]
-    result, _ = base.run(package, overrides, [name])
-    t = result["time"]
-    keep = t >= t[0] + base.transient - 1e-9 * max(abs(t[-1] - t[0]), 1.0)
-    x = result[name][keep]
+    result, _ = base.run(package, overrides, [name], window_only=True)
+    x = result[name]
     scale = float(np.max(np.abs(x))) if x.size else 0.0
     idx = find_peaks(x, settings["prominence"] * scale)
     peaks = x[idx][-settings["max_peaks"]:]
@@ -181,7 +179,7 @@ def plot_bifurcation(csv_path, spec, settings, path):
             if all(r[a.name] == v for a, v in zip(others, combo)):
                 xs.extend([r[par.name]] * r["peaks"].size)
                 ys.extend(r["peaks"] * f + o)
-        label = ", ".join(f"{a.name} = {v}{' ' + a.unit if a.unit else ''}"
+        label = ", ".join(f"{a.name} = {v}{' ' + a.unit if a.unit and a.unit != '1' else ''}"
                           for a, v in zip(others, combo)) or None
         ax.scatter(xs, ys, s=5, color=colours[c % len(colours)], label=label, linewidths=0)
     if others:

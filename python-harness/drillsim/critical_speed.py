@@ -137,13 +137,12 @@ def sticks(package, base, overrides, settings, value):
     point = dict(overrides)
     point[settings["parameter"]] = (value - settings["offset"]) / settings["factor"]
     if settings["stuck_threshold"] == 0:
-        result, info = base.run(package, point, ["stuck"],
-                                stop_when_true=("stuck", base.transient))
+        result, info = base.run(package, point, ["stuck"], window_only=True,
+                                stop_when_true=("stuck", base.window_start()))
         return bool(info["stopped_early"])
     from .indices import stick_slip_indices
-    result, _ = base.run(package, point, ["bit_speed", "stuck"])
-    ix = stick_slip_indices(result["time"], result["bit_speed"], stuck=result["stuck"],
-                            transient=base.transient)
+    result, _ = base.run(package, point, ["bit_speed", "stuck"], window_only=True)
+    ix = stick_slip_indices(result["time"], result["bit_speed"], stuck=result["stuck"])
     return ix["stuck_fraction"] > settings["stuck_threshold"]
 
 
@@ -266,6 +265,11 @@ def _censor_note(status, settings):
     return ("; " + ", ".join(notes)) if notes else ""
 
 
+def _unit_suffix(unit):
+    """' kN' for legends; nothing for the dimensionless '1'."""
+    return f" {unit}" if unit and unit != "1" else ""
+
+
 def _label(spec, name):
     a = spec.axis(name)
     return f"{name} [{a.unit}]" if a.unit else name
@@ -307,7 +311,7 @@ def plot_interaction(values, crit, spec, settings, path, title=None, note=""):
                     ys = [_level_mean((values[ai.name] == vi) & (values[aj.name] == vj), crit)
                           for vj in aj.values]
                     ax.plot(xs, ys, "o-", color=colours[c % len(colours)], lw=1.0, ms=3.5,
-                            label=f"{ai.name} = {vi}{' ' + ai.unit if ai.unit else ''}")
+                            label=f"{ai.name} = {vi}{_unit_suffix(ai.unit)}")
                 ax.legend(fontsize="x-small", frameon=False, loc="best")
             ax.set_xticks(xs, [f"{cv:+.0f}\n{v}" if len(aj.values) == 3 else f"{v}"
                                for cv, v in zip(coded, aj.values)], fontsize="x-small")
@@ -398,7 +402,7 @@ def plot_critical_speed(csv_path, spec, settings, out_dir):
     return paths
 
 
-def format_table(csv_path, spec, settings, limit=40):
+def format_table(csv_path, spec, settings, limit=100):
     """A short text table of the first ``limit`` combinations (for the CLI)."""
     values, crit, status = read_critical_speed(csv_path, spec, settings, censored="nan")
     lines = ["  ".join(a.column for a in spec.axes) +

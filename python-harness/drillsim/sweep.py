@@ -99,15 +99,22 @@ class BaseScenario:
                 "stop_time": self.stop_time, "step_size": self.step_size,
                 "transient": self.transient}
 
-    def run(self, package, overrides, outputs, stop_when_true=None):
+    def window_start(self):
+        """First time [s] of the window after the transient, with the tolerance of
+        :func:`drillsim.indices.stick_slip_indices` (so both select the same samples)."""
+        return self.transient - 1e-9 * max(abs(self.stop_time), 1.0)
+
+    def run(self, package, overrides, outputs, stop_when_true=None, window_only=False):
         """Simulate the base scenario with ``overrides`` (SI start values) on top.
 
-        Returns :func:`drillsim.sweep_worker.run_fmu`'s ``(result, info)``.
+        ``window_only`` records only the window after the transient.  Returns
+        :func:`drillsim.sweep_worker.run_fmu`'s ``(result, info)``.
         """
         values = dict(self.start_values)
         values.update(overrides)
         return run_fmu(package, values, self.stop_time, self.step_size, outputs,
-                       stop_when_true=stop_when_true)
+                       stop_when_true=stop_when_true,
+                       record_from=self.window_start() if window_only else None)
 
 
 _BASE_KEYS = {"stop_time": "s", "step_size": "s", "transient": "s", "start_values": "table"}
@@ -455,7 +462,7 @@ def _check_keys(table, allowed, where):
 
 def point_indices(result, transient):
     """The :data:`INDEX_COLUMNS` of one record (fields bit_speed, surface_speed, stuck,
-    optionally bit_bounce) after ``transient`` seconds."""
+    optionally bit_bounce) after ``transient`` seconds (0 for a record of the window only)."""
     ix = stick_slip_indices(result["time"], result["bit_speed"], result["surface_speed"],
                             stuck=result["stuck"], transient=transient)
     out = {"stuck_fraction": ix["stuck_fraction"], "severity": ix["severity"],
@@ -475,8 +482,8 @@ def point_indices(result, transient):
 
 def sweep_point(package, base, overrides):
     """The task of one sweep point (runs in a worker): simulate, return the indices."""
-    result, _ = base.run(package, overrides, _SWEEP_OUTPUTS)
-    return point_indices(result, base.transient)
+    result, _ = base.run(package, overrides, _SWEEP_OUTPUTS, window_only=True)
+    return point_indices(result, 0.0)
 
 
 # ---------------------------------------------------------------------------
@@ -516,8 +523,12 @@ def run_sweep(spec, out_dir, package=None, executor=None, progress=True, restart
     Returns
     -------
     dict
-        'csv' (Path), 'points', 'done', 'ok', 'failed', 'error', 'new',
-        'seconds' (wall time of this call), 'points_per_minute' (new points).
+        'csv' (Path), 'points', 'done', 'ok', 'failed', 'error', 'other' (task
+        statuses such as 'below_range'), 'new' (points run by this call),
+        'where' (the executor), 'seconds' (wall time of this call),
+        'startup_seconds' (until the executor was ready), 'run_seconds' (from
+        then to the last result), 'points_per_minute' (new points / seconds) and
+        'run_points_per_minute' (new points / run_seconds).
     """
     package = package or FmuPackage.from_path(default_fmu_path())
     axes = spec.axes

@@ -264,7 +264,14 @@ class _Sequential:
 
 
 def _drillsim_version():
+    """Runs on each worker: the modules a point needs must import there (and are then
+    imported, so the first point does not pay for it)."""
+    import importlib
     import drillsim
+    for name in ("sweep_worker", "sweep_exec", "sweep", "critical_speed", "bifurcation"):
+        importlib.import_module(f"drillsim.{name}")
+    import fmpy.fmi2  # noqa: F401
+    import fmpy.model_description  # noqa: F401
     return drillsim.__version__
 
 
@@ -384,18 +391,20 @@ def run_jobs(task, jobs, package, store, executor, progress=True, restart=False,
     keys = [j.key for j in jobs]
     counts = {"new": 0}
     where = executor.describe()
+    t_ready = t_last = None
     bar = None
     try:
         if todo:
             from tqdm import tqdm
             failed = sum(1 for k in keys if store.status(k) == "failed" and
                          store.finished(k, retry_failed))
-            bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=desc, unit="pt",
-                       disable=not progress, file=sys.stderr, dynamic_ncols=True,
-                       smoothing=0.1)
-            bar.set_postfix_str(f"failed {failed}")
             with open_executor(executor, package) as ex:
                 where = ex.describe()
+                t_ready = time.perf_counter()
+                bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=desc, unit="pt",
+                           disable=not progress, file=sys.stderr, dynamic_ncols=True,
+                           smoothing=0.1)
+                bar.set_postfix_str(f"failed {failed}")
                 for job, (status, message, results) in ex.imap_unordered(task, todo):
                     store.write(job.key, status, message, results)
                     counts["new"] += 1
@@ -403,12 +412,16 @@ def run_jobs(task, jobs, package, store, executor, progress=True, restart=False,
                         failed += 1
                         bar.set_postfix_str(f"failed {failed}", refresh=False)
                     bar.update(1)
+                    t_last = time.perf_counter()
         store.finalize(keys)
     finally:
         if bar is not None:
             bar.close()
         store.close()
-    seconds = time.perf_counter() - t0
+    t_end = time.perf_counter()
+    seconds = t_end - t0
+    # from the executor being ready to the last result (its shutdown left out)
+    run_seconds = t_last - t_ready if t_last is not None else 0.0
     statuses = [store.status(k) for k in keys]
     summary = {"csv": store.path, "points": len(jobs), "where": where,
                "done": sum(1 for k in keys if store.finished(k)),
@@ -416,5 +429,9 @@ def run_jobs(task, jobs, package, store, executor, progress=True, restart=False,
                "error": statuses.count("error"),
                "other": sum(1 for s in statuses if s not in (None, "ok", "failed", "error")),
                "new": counts["new"], "seconds": seconds,
-               "points_per_minute": 60.0 * counts["new"] / seconds if seconds > 0 else float("nan")}
+               "startup_seconds": (t_ready - t0) if t_ready is not None else 0.0,
+               "run_seconds": run_seconds,
+               "points_per_minute": 60.0 * counts["new"] / seconds if seconds > 0 else float("nan"),
+               "run_points_per_minute": 60.0 * counts["new"] / run_seconds if run_seconds > 0
+               else float("nan")}
     return summary

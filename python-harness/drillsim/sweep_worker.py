@@ -98,7 +98,7 @@ def _raw(dll, name, argtypes):
 
 
 def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0,
-            stop_when_true=None):
+            stop_when_true=None, record_from=None):
     """Simulate the FMU with constant inputs and record some outputs at every step.
 
     Parameters
@@ -117,6 +117,10 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
         ``(boolean_output, t_from)``: stop at the first communication point at
         or after ``t_from`` where that output is true (e.g. the first stuck
         sample after the transient).
+    record_from : float, s, optional
+        Record only the communication points at or after this time (the FMU
+        still steps from ``start_time``); saves reading outputs during a
+        transient that the caller drops anyway.
 
     Returns
     -------
@@ -225,16 +229,19 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
 
         rvr_addr, bvr_addr = ctypes.addressof(rvr), ctypes.addressof(bvr)
         flag_col, flag_from = stop_flag if stop_flag else (0, math.inf)
-        time, n, stopped = start_time, 0, False
+        rec_from = -math.inf if record_from is None else float(record_from)
+        time, n, m, stopped = start_time, 0, 0, False
         while True:
-            times[n] = time
-            if nr and get_real(comp, rvr_addr, nr, rbase + n * rstride) > _FMI2_WARNING:
-                raise fail("fmi2GetReal failed")
-            if nb and get_bool(comp, bvr_addr, nb, bbase + n * bstride) > _FMI2_WARNING:
-                raise fail("fmi2GetBoolean failed")
-            if time >= flag_from and bools[n, flag_col]:
-                stopped = True
-                break
+            if time >= rec_from:  # record row m
+                times[m] = time
+                if nr and get_real(comp, rvr_addr, nr, rbase + m * rstride) > _FMI2_WARNING:
+                    raise fail("fmi2GetReal failed")
+                if nb and get_bool(comp, bvr_addr, nb, bbase + m * bstride) > _FMI2_WARNING:
+                    raise fail("fmi2GetBoolean failed")
+                m += 1
+                if time >= flag_from and bools[m - 1, flag_col]:
+                    stopped = True
+                    break
             if time > stop_time or math.isclose(time, stop_time):
                 break
             nxt = start_time + (n + 1) * step_size
@@ -254,7 +261,7 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
             fmu.fmi2FreeInstance(fmu.component)
         fmu.freeLibrary()
 
-    count = n + 1
+    count = m
     dtype = [("time", np.float64)] + [(name, np.float64) for name, _ in real_vr] + \
         [(name, np.bool_) for name, _ in bool_vr]
     result = np.empty(count, dtype=dtype)
