@@ -1,4 +1,5 @@
 /* Dispatch of the bit-rock laws; imposed_wob lives here (it is only the setpoint). */
+#include <string.h>
 #include <math.h>
 #include <stdio.h>
 
@@ -6,6 +7,8 @@
 
 void bit_rock_read(BitRock *b, const Instance *inst)
 {
+    /* padding too: models compare and save the struct as bytes */
+    memset(b, 0, sizeof *b);
     b->law = (int)V(inst, bit_rock_law);
     b->wob0 = V(inst, wob_setpoint);
     b->kf = V(inst, formation_stiffness);

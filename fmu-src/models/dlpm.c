@@ -616,7 +616,7 @@ static int dlpm_create(Instance *inst, void **model)
     double rho = V(inst, density), G = V(inst, shear_modulus), t0 = inst->time;
     double Jp, Jc, keep, a0 = 0, b0 = 0, torque = 0, omega = V(inst, drive_speed);
     double atol[MAX_STATES];
-    SolverConfig config;
+    SolverConfig config = {0}; /* fields added later stay zero (their defaults) */
     int i;
     if (!m) return 1;
     *model = m;

@@ -1158,7 +1158,7 @@ static int compute_frequencies(Fe *m, Instance *inst)
 static int fe_create(Instance *inst, void **model)
 {
     Fe *m = (Fe *)calloc(1, sizeof *m);
-    SolverConfig config;
+    SolverConfig config = {0}; /* fields added later stay zero (their defaults) */
     double *atol;
     int i, f, nx;
     if (!m) return 1;

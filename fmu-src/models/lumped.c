@@ -737,7 +737,7 @@ static int lumped_create(Instance *inst, void **model)
 {
     Lumped *m = (Lumped *)calloc(1, sizeof *m);
     double atol[MAX_STATES], t0 = inst->time, rtol;
-    SolverConfig config;
+    SolverConfig config = {0}; /* fields added later stay zero (their defaults) */
     int i, s = 0;
     if (!m) return 1;
     *model = m;
