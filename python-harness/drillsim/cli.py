@@ -11,7 +11,7 @@ error or bad scenario file, 3 (hil) more deadline misses than allowed.
 import argparse
 import sys
 
-from . import demo, hil, modes, run
+from . import demo, hil, modes, run, sweep_cli
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS"]
 
@@ -22,6 +22,7 @@ SUBCOMMANDS = (
     run.add_cli,
     modes.add_cli,
     hil.add_cli,
+    sweep_cli.add_sweep_commands,  # sweep, critical-speed, bifurcation
     demo.add_cli,
 )
 
