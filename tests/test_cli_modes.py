@@ -18,8 +18,10 @@ from drillsim.scenario import load_scenario, parse_scenario
 from harness_cli import EXAMPLES, drillsim
 
 
-def test_modes_prints_the_frequencies_and_writes_the_plot_and_table(tmp_path):
-    p = drillsim("modes", EXAMPLES / "soft_torque.toml", "--out", tmp_path, check=True)
+@pytest.mark.parametrize("example", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.stem)
+def test_modes_prints_the_frequencies_and_writes_the_plot_and_table(tmp_path, example):
+    """Every example is reference string B, whose frequencies the closed form gives."""
+    p = drillsim("modes", example, "--out", tmp_path, check=True)
     assert (tmp_path / "mode_shapes.png").stat().st_size > 30000
     rows = (tmp_path / "modes.csv").read_text().splitlines()
     assert rows[0] == "kind,mode,omega [rad/s],frequency [Hz],period [s]"

@@ -66,3 +66,15 @@ def test_run_shows_a_progress_bar_only_on_runs_longer_than_its_delay(tmp_path, m
     p = drillsim("run", EXAMPLES / "stiff_pi.toml", "--out", tmp_path, "--stop-time", "5",
                  check=True)
     assert "simulating" in p.stderr and "step/s" in p.stderr
+
+
+def test_run_with_the_topdrive_fmu_couples_two_fmus_and_matches_the_python_top_drive(tmp_path):
+    drillsim("run", EXAMPLES / "ztorque.toml", "--out", tmp_path / "py", "--stop-time", "5",
+             "--no-progress", check=True)
+    p = drillsim("run", EXAMPLES / "ztorque.toml", "--out", tmp_path / "fmu", "--stop-time", "5",
+                 "--no-progress", "--topdrive-fmu", check=True)
+    assert "(in the TopDrive FMU)" in p.stdout
+    a = results.read_csv(tmp_path / "py" / "result.csv")
+    b = results.read_csv(tmp_path / "fmu" / "result.csv")
+    assert np.max(np.abs(a["bit_speed"] - b["bit_speed"])) < 1e-8
+    assert np.max(np.abs(a["drive_torque"] - b["drive_torque"])) < 1e-6
