@@ -28,7 +28,9 @@
  * smoothed (thesis section 4.4): T = R W [mu_c + (mu_s - mu_c) exp(-gamma |w|)]
  * tanh(w / karnopp_band).  With consistent masses a stick constraint on the bit
  * would couple every DOF through M at each switch; the smoothing keeps the
- * integration free of restarts, and stuck = |w_bit| < karnopp_band. */
+ * integration free of restarts.  For both laws the bit counts as stuck on the
+ * sticking branch, |w_bit| below the speed of the friction peak (tanh_rational with
+ * alpha1 2, alpha2 1: 1.40 rad/s; Karnopp: about 6 karnopp_band). */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -71,6 +73,7 @@ typedef struct {
      * bending force is proportional to a bending coordinate), so only the axial and
      * torsional families are integrated: na nodal DOFs, or nm modes. */
     int lateral;
+    int buckled;               /* the bending stiffness is not positive definite */
     BlockLayout active;        /* the integrated blocks */
     int na;
     /* reduced order */
@@ -138,19 +141,28 @@ static double tanh_rational_f(const Friction *f, double w)
     return tanh(w) + f->alpha1 * w / (1.0 + f->alpha2 * w * w);
 }
 
-/* speed of the friction peak of the tanh_rational law (0 if the law only rises):
- * below it the bit is on the sticking branch */
+/* friction torque per newton of WOB at bit speed w >= 0 */
+static double law_per_wob(const Friction *f, double w)
+{
+    if (f->law == FrictionLaw_tanh_rational) return f->k * tanh_rational_f(f, w);
+    if (f->law == FrictionLaw_karnopp_stribeck)
+        return f->radius * (f->mu_coulomb + (f->mu_static - f->mu_coulomb) * exp(-f->decay * w)) * tanh(w / f->band);
+    return 0.0;
+}
+
+/* speed of the friction peak (0 if the law only rises): below it the bit is on
+ * the sticking branch, where friction grows with speed, and counts as stuck */
 static double peak_speed(const Friction *f)
 {
-    double w = 0.0, step = 1e-3, lo, hi;
+    double step = f->law == FrictionLaw_karnopp_stribeck ? f->band / 50 : 1e-3, limit = 2e5 * step, w = 0.0, lo, hi;
     int i;
-    if (f->law != FrictionLaw_tanh_rational) return 0.0;
-    while (w < 100.0 && tanh_rational_f(f, w + step) > tanh_rational_f(f, w)) w += step;
-    if (w >= 100.0) return 0.0;
+    if (f->law == FrictionLaw_none) return 0.0;
+    while (w < limit && law_per_wob(f, w + step) > law_per_wob(f, w)) w += step;
+    if (w >= limit) return 0.0;
     lo = fmax(0.0, w - step), hi = w + step;
     for (i = 0; i < 60; i++) { /* golden section on [lo, hi] */
         double a = hi - 0.618033988749895 * (hi - lo), b = lo + 0.618033988749895 * (hi - lo);
-        if (tanh_rational_f(f, a) > tanh_rational_f(f, b)) hi = b;
+        if (law_per_wob(f, a) > law_per_wob(f, b)) hi = b;
         else lo = a;
     }
     return 0.5 * (lo + hi);
@@ -183,12 +195,7 @@ static double bit_torque(const Fe *m, double wob, double w, double *slope)
     return 0.0;
 }
 
-static int is_stuck(const Fe *m, double w)
-{
-    if (m->friction.law == FrictionLaw_karnopp_stribeck) return fabs(w) < m->friction.band;
-    if (m->friction.law == FrictionLaw_tanh_rational) return fabs(w) < m->peak_speed;
-    return 0;
-}
+static int is_stuck(const Fe *m, double w) { return fabs(w) < m->peak_speed; }
 
 /* ---- nodal state and forces ---------------------------------------------------------- */
 
@@ -602,6 +609,17 @@ static int bending_frequencies(Fe *m)
     family_block(m, m->K, FAMILY_BENDING, lk);
     family_block(m, m->M, FAMILY_BENDING, lm);
     family_block(m, m->G, FAMILY_BENDING, d);
+    if (m->buckled) {
+        /* K indefinite: the frequencies of the stable modes of the non-rotating string
+         * (each twice, one per plane) */
+        status = generalized_eigen(k, lk, lm, w, NULL) ? 2 : 0;
+        for (i = 0, j = 0; i < k && j < 6 && status == 0; i++)
+            if (w[i] > 0) m->bending[j++] = sqrt(w[i]);
+        if (m->omega_bending != 0.0)
+            instance_log(m->inst, fmi2Warning, LOG_STATUS_WARNING,
+                         "fe: bending frequencies of a buckled string: the stable modes at 0 rpm, no gyroscopic split");
+        goto done;
+    }
     status = 1;
     if (dense_cholesky(k, lk) || dense_cholesky(k, lm)) goto done;
     /* B = L_K^T L_M^-T (B^T = L_M^-1 L_K); D = -W L_M^-1 G L_M^-T = W L_M^-1 (L_M^-1 G)^T, G skew;
@@ -896,11 +914,13 @@ static void set_state(Fe *m, const double *x, const double *v)
 
 /* The bending stiffness must be positive definite (the compressed part must not
  * buckle); then the static lateral deflection under the force at the node nearest
- * mid pipe is added to x.  Returns 2 if the string buckles. */
+ * mid string is added to x (thesis Table 5-9: "approximately midway", its peak is
+ * at node 13 of 25, 600 m down string A).  Returns 2 if the string buckles. */
 static int lateral_deflection(Fe *m, Instance *inst, double *x)
 {
     int f = FAMILY_BENDING, k = m->layout.size[f], o = m->layout.offset[f], i, l;
-    int target = m->free_of[6 * nearest_node(m, 0.5 * V(inst, pipe_length)) + FE_V];
+    double length = V(inst, pipe_length) + (V(inst, collar_length) > 0 ? V(inst, collar_length) : 0.0);
+    int target = m->free_of[6 * nearest_node(m, 0.5 * length) + FE_V];
     double *kk = zeros((size_t)k * k), *b = zeros((size_t)k);
     int status = 1;
     if (!kk || !b) goto done;
@@ -934,7 +954,8 @@ static void read_inputs(Fe *m, const Instance *inst)
     m->x0 = V(inst, depth_of_cut_amplitude);
     friction_read(&m->friction, inst);
     if (!m->peak_known || before.law != m->friction.law || before.alpha1 != m->friction.alpha1 ||
-        before.alpha2 != m->friction.alpha2)
+        before.alpha2 != m->friction.alpha2 || before.band != m->friction.band || before.decay != m->friction.decay ||
+        before.mu_static != m->friction.mu_static || before.mu_coulomb != m->friction.mu_coulomb)
         m->peak_speed = peak_speed(&m->friction);
     m->peak_known = 1;
 }
@@ -977,12 +998,24 @@ static int initial_nodal_state(Fe *m, Instance *inst, double *x, double *v)
         m->omega_ref = m->torque_mode ? 0.0 : omega;
     }
     status = lateral_deflection(m, inst, x);
-    if (status == 2)
+    m->buckled = status == 2;
+    if (m->buckled && V(inst, lateral_initial_force) != 0.0) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
-                     "fmi2ExitInitializationMode: fe: the string buckles laterally: its bending stiffness is not "
-                     "positive definite with the neutral point %.6g m above the bit (wob_setpoint = %g N); lock the "
-                     "compressed section with stabilizer_1_height..stabilizer_4_height or lower wob_setpoint",
-                     m->neutral_height, m->wob_static);
+                     "fmi2ExitInitializationMode: fe: lateral_initial_force = %g N on a string that buckles: its "
+                     "bending stiffness is not positive definite with the neutral point %.6g m above the bit "
+                     "(wob_setpoint = %g N); lock the compressed section with stabilizer_1_height.."
+                     "stabilizer_4_height or lower wob_setpoint",
+                     V(inst, lateral_initial_force), m->neutral_height, m->wob_static);
+        return 1;
+    }
+    if (m->buckled) {
+        /* no lateral motion is excited, so none is simulated; say so */
+        instance_log(inst, fmi2Warning, LOG_STATUS_WARNING,
+                     "fe: the compressed part of the string would buckle laterally (bending stiffness not positive "
+                     "definite, neutral point %.6g m above the bit); no lateral motion is excited or simulated",
+                     m->neutral_height);
+        status = 0;
+    }
     m->lateral = 0;
     for (i = m->layout.offset[FAMILY_BENDING]; i < m->n; i++)
         if (x[i] != 0.0) m->lateral = 1;

@@ -115,9 +115,8 @@ void fe_element_coupling_force(const FeElement *el, const FeMaterial *mat, const
         add_scaled(f, -wl * ea * (1.5 * du * du + 0.5 * (tz * tz + ty * ty)), s.du);
         add_scaled(f, -wl * ea * du * tz, s.tz);
         add_scaled(f, -wl * ea * du * ty, s.ty);
-        /* velocity terms of T_c: phi row rho J tz' ty', theta_y row rho J phi' tz',
-         * theta_z row -rho J phi' ty' (less the linear gyroscopic part) */
-        add_scaled(f, -wl * rj * tzd * tyd, s.phi);
+        /* velocity terms of T_c (the phi row has none): theta_y row rho J phi' tz',
+         * theta_z row -rho J phi' ty', less the linear gyroscopic part */
         add_scaled(f, -wl * rj * (spin - omega_g) * tzd, s.ty);
         add_scaled(f, wl * rj * (spin - omega_g) * tyd, s.tz);
     }
@@ -130,12 +129,14 @@ void fe_element_coupling_mass(const FeElement *el, const FeMaterial *mat, const 
     int p;
     for (p = 0; p < 4; p++) {
         Shape s;
-        double wl = GAUSS_W[p] * l, tz;
+        double wl = GAUSS_W[p] * l, tz, ty, phia;
         shape_at(GAUSS_X[p], l, &s);
-        tz = dot(s.tz, q);
-        /* phi row: rho J tz ty''; theta_y row: rho J tz phi'' */
-        add_scaled(out, wl * rj * tz * dot(s.ty, a), s.phi);
-        add_scaled(out, wl * rj * tz * dot(s.phi, a), s.ty);
+        tz = dot(s.tz, q), ty = dot(s.ty, q), phia = dot(s.phi, a);
+        /* phi row (thesis Table B-11): rho J (tz ty'' - ty tz'') / 2;
+         * theta_y row rho J tz phi'' / 2, theta_z row -rho J ty phi'' / 2 */
+        add_scaled(out, 0.5 * wl * rj * (tz * dot(s.ty, a) - ty * dot(s.tz, a)), s.phi);
+        add_scaled(out, 0.5 * wl * rj * tz * phia, s.ty);
+        add_scaled(out, -0.5 * wl * rj * ty * phia, s.tz);
     }
 }
 
@@ -148,7 +149,9 @@ double fe_element_coupling_energy(const FeElement *el, const FeMaterial *mat, co
         double du, tz, ty;
         shape_at(GAUSS_X[p], l, &s);
         du = dot(s.du, q), tz = dot(s.tz, q), ty = dot(s.ty, q);
-        e += GAUSS_W[p] * l * (0.5 * ea * (du * du * du + du * (tz * tz + ty * ty)) + rj * dot(s.phi, qd) * tz * dot(s.ty, qd));
+        e += GAUSS_W[p] * l *
+             (0.5 * ea * (du * du * du + du * (tz * tz + ty * ty)) +
+              0.5 * rj * dot(s.phi, qd) * (tz * dot(s.ty, qd) - ty * dot(s.tz, qd)));
     }
     return e;
 }

@@ -29,17 +29,19 @@ typedef struct {
 void fe_element_matrices(const FeElement *el, const FeMaterial *mat, double *m, double *k, double *g);
 
 /* The state-dependent coupling of the thesis, from the cubic energy terms
- *   U_c = EA/2 int (u'^3 + u' (v'^2 + w'^2)) dx     (eq. 3.54: k2, k3, k4)
- *   T_c = rho J int phi' theta_z theta_y' dx          (eq. 3.26-3.35: Me)
- * with phi' the absolute spin rate.  Adds to f[12] the generalized forces on the
- * right-hand side: -dU_c/dq and the velocity terms of Lagrange's equations for
- * T_c, less the linear gyroscopic part omega_g G q' that the linear system
- * already carries.  q is the element displacement, qd the element velocity with
- * absolute torsional rates. */
+ *   U_c = EA/2 int (u'^3 + u' (v'^2 + w'^2)) dx                  (eq. 3.54: k2, k3, k4)
+ *   T_c = rho J/2 int phi' (theta_z theta_y' - theta_y theta_z') dx (eq. 3.26-3.35: Me)
+ * T_c in the thesis' alternative form (eq. 3.29), which is invariant under a
+ * rotation of the lateral axes; phi' is the absolute spin rate.  Adds to f[12] the
+ * generalized forces on the right-hand side: -dU_c/dq and the velocity terms of
+ * Lagrange's equations for T_c, less the linear gyroscopic part omega_g G q' that
+ * the linear system already carries.  q is the element displacement, qd the
+ * element velocity with absolute torsional rates. */
 void fe_element_coupling_force(const FeElement *el, const FeMaterial *mat, const double *q, const double *qd,
                                double omega_g, double *f);
 
-/* out[12] += Me(q) a: the acceleration terms of T_c (a symmetric matrix linear in q) */
+/* out[12] += Me(q) a: the acceleration terms of T_c (a symmetric matrix linear in q;
+ * its phi rows are the thesis' Table B-11) */
 void fe_element_coupling_mass(const FeElement *el, const FeMaterial *mat, const double *q, const double *a,
                               double *out);
 
