@@ -306,7 +306,12 @@ def test_set_of_each_variable_follows_causality_and_variability(state):
     ds = instance_in(state)
     try:
         for v in ds.md.modelVariables:
-            value = float(v.start) if v.start is not None else 0.0
+            if v.start is None:
+                value = 0.0
+            elif v.type == "Boolean":  # the XML spells Boolean starts true/false
+                value = 1.0 if v.start in ("true", "1") else 0.0
+            else:
+                value = float(v.start)
             before = len(ds.messages)
             status = set_one(ds, v, value)
             joined = " | ".join(m for s, c, m in ds.messages[before:])

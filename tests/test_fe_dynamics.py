@@ -27,11 +27,24 @@ def lowpass(t, w, cutoff):
     return np.fft.irfft(spec, len(w))
 
 
+def onset_period(t, stuck, w, slip_speed):
+    """Mean time between stick onsets, an onset counting only after the bit has
+    slipped faster than slip_speed since the previous one (no stutters)."""
+    onsets, armed = [], True
+    for i in range(1, len(t)):
+        if w[i] > slip_speed:
+            armed = True
+        if armed and stuck[i] and not stuck[i - 1]:
+            onsets.append(t[i])
+            armed = False
+    return (onsets[-1] - onsets[0]) / (len(onsets) - 1) if len(onsets) > 2 else float("nan")
+
+
 def indices(r, omega, after=20.0, cutoff=None):
     """Stick-slip indices after the transient: period (dominant spectral peak
-    between 0.1 and 1 Hz), stuck fraction, peak ratio max(w_b) / Omega, minimum bit
-    speed, severity (max - min) / (2 mean), mean TOB; cutoff: of the low-passed
-    bit speed instead."""
+    between 0.1 and 1 Hz; onset_period: between stick onsets), stuck fraction, peak
+    ratio max(w_b) / Omega, minimum bit speed, severity (max - min) / (2 mean),
+    mean TOB; cutoff: of the low-passed bit speed instead."""
     m = r["time"] >= after
     t, w = r["time"][m], r["bit_speed"][m]
     if cutoff:
@@ -41,6 +54,7 @@ def indices(r, omega, after=20.0, cutoff=None):
     freq = np.fft.rfftfreq(8 * len(y), t[1] - t[0])
     band = (freq > 0.1) & (freq < 1.0)
     return {"period": 1 / freq[band][np.argmax(spec[band])], "stuck": float(np.mean(r["stuck"][m])),
+            "onset_period": onset_period(t, r["stuck"][m], w, 0.5 * omega),
             "peak": w.max() / omega, "min": w.min(), "severity": (w.max() - w.min()) / (2 * w.mean()),
             "tob": float(np.mean(r["tob"][m]))}
 
@@ -211,14 +225,14 @@ def test_steady_initial_state_is_an_equilibrium_above_the_critical_speed():
 def test_karnopp_stick_slip_of_string_b_agrees_with_the_dlpm():
     """The DLPM (model = dlpm: exact transmission line, Karnopp switching by root
     finding) on reference string B at 60 RPM as an independent model of the same
-    torsional physics: the FE (20 elements, smoothed Karnopp law) has its period,
-    peak ratio, severity and mean TOB within 5 %, its stuck fraction within 20 %."""
+    torsional physics: the FE (20 elements, smoothed Karnopp law) has its period
+    (between stick onsets), peak ratio, severity and mean TOB within 5 %, its stuck fraction within 20 %."""
     results = {}
     for model in ("dlpm", "fe"):
         with Drillstring(model=model, drive_speed=60 * RPM, friction_law="karnopp_stribeck") as fmu:
-            r = fmu.run(80.0, h=5e-3, outputs=OUTPUTS)
-        results[model] = indices(r, 60 * RPM, after=30.0)
+            r = fmu.run(90.0, h=5e-3, outputs=OUTPUTS)
+        results[model] = indices(r, 60 * RPM, after=20.0)
     print({m: {k: round(v, 3) for k, v in s.items()} for m, s in results.items()})
-    for key in ("period", "peak", "severity", "tob"):
+    for key in ("onset_period", "peak", "severity", "tob"):
         assert results["fe"][key] == pytest.approx(results["dlpm"][key], rel=0.05), key
     assert results["fe"]["stuck"] == pytest.approx(results["dlpm"]["stuck"], rel=0.2)
