@@ -754,7 +754,6 @@ static int build_mesh(Fe *m, Instance *inst)
         m->weight += rho * GRAVITY * el->area * el->length;
     }
     /* static axial force from the bit up: weight below minus the static WOB */
-    m->wob_static = V(inst, wob_setpoint);
     m->neutral_height = -1.0;
     for (e = m->ne - 1; e >= 0; e--) {
         FeElement *el = &m->el[e];
@@ -1071,12 +1070,17 @@ static int fe_lazy_output(Instance *inst, void *model, unsigned int vr, double *
 
 #define FE_STATE_VERSION 1L
 
+static void fe_release(Fe *m);
+static int fe_build(Instance *inst, Fe *m, double wob_static, double omega_bending);
+
 static int fe_save(Instance *inst, void *model, Writer *w)
 {
     Fe *m = (Fe *)model;
     (void)inst;
     if (restart_at_comm_point(m)) return 1;
     put_int(w, FE_STATE_VERSION);
+    put_double(w, m->wob_static);
+    put_double(w, m->omega_bending);
     put_int(w, m->ns);
     put_double(w, m->t_comm);
     put_doubles(w, m->y, (size_t)m->ns);
@@ -1096,8 +1100,21 @@ static int fe_save(Instance *inst, void *model, Writer *w)
 static int fe_restore(Instance *inst, void *model, Reader *r)
 {
     Fe *m = (Fe *)model;
-    if (get_int(r) != FE_STATE_VERSION || get_int(r) != m->ns) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the state was saved by another FE state version or mesh");
+    double wob_static, omega_bending;
+    if (get_int(r) != FE_STATE_VERSION) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the state was saved by another FE state version");
+        return 1;
+    }
+    wob_static = get_double(r);
+    omega_bending = get_double(r);
+    if (r->failed) return 1;
+    if (wob_static != m->wob_static) { /* rebuilt as at the saved instance's initialization */
+        fe_release(m);
+        if (fe_build(inst, m, wob_static, omega_bending)) return 1;
+    }
+    if (omega_bending != m->omega_bending) m->omega_bending = omega_bending, m->bending_done = 0;
+    if (get_int(r) != m->ns) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the state was saved with another mesh");
         return 1;
     }
     m->t_comm = get_double(r);
@@ -1159,11 +1176,10 @@ static int fe_validate(Instance *inst)
     return bad;
 }
 
-static void fe_free(void *model)
+/* free everything m owns and zero it */
+static void fe_release(Fe *m)
 {
-    Fe *m = (Fe *)model;
     int f;
-    if (!m) return;
     solver_free(m->solver);
     free(m->el), free(m->me), free(m->ke), free(m->free_of), free(m->local_of);
     free(m->M), free(m->K), free(m->G), free(m->Mlu);
@@ -1171,7 +1187,14 @@ static void fe_free(void *model)
     free(m->lambda), free(m->Gm), free(m->phi_bit), free(m->phi_top);
     free(m->A), free(m->pivot), free(m->y);
     free(m->x), free(m->v), free(m->a), free(m->f), free(m->r), free(m->tmp), free(m->yd);
-    free(m);
+    memset(m, 0, sizeof *m);
+}
+
+static void fe_free(void *model)
+{
+    if (!model) return;
+    fe_release((Fe *)model);
+    free(model);
 }
 
 /* calculated parameters: torsional (top clamped: the drive DOF of torque mode left
@@ -1188,21 +1211,22 @@ static int compute_frequencies(Fe *m, Instance *inst)
     return status;
 }
 
-static int fe_create(Instance *inst, void **model)
+/* Build the model into the zeroed m.  The structure depends on the static WOB (the
+ * neutral point, the stiffening, the lateral locks): wob_setpoint at
+ * initialization, which a restored state carries. */
+static int fe_build(Instance *inst, Fe *m, double wob_static, double omega_bending)
 {
-    Fe *m = (Fe *)calloc(1, sizeof *m);
     SolverConfig config;
     double *atol;
     int i, f, nx;
-    if (!m) return 1;
-    *model = m;
     m->inst = inst;
+    m->wob_static = wob_static;
     m->torque_mode = V(inst, drive_mode) == DriveMode_torque;
     m->coupling = V(inst, fe_coupling) != 0.0;
     m->jb = V(inst, bha_inertia), m->cb = V(inst, bha_damping);
     m->jd = V(inst, drive_inertia), m->cd = V(inst, drive_damping);
     m->t_comm = inst->time;
-    m->omega_bending = V(inst, drive_speed);
+    m->omega_bending = omega_bending;
     read_inputs(m, inst);
     if (build_mesh(m, inst) || assemble(m)) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the mesh could not be built (out of memory)");
@@ -1264,6 +1288,14 @@ static int fe_create(Instance *inst, void **model)
     if (!m->solver) return 1;
     fill_outputs(m, inst, m->t_comm);
     return 0;
+}
+
+static int fe_create(Instance *inst, void **model)
+{
+    Fe *m = (Fe *)calloc(1, sizeof *m);
+    if (!m) return 1;
+    *model = m;
+    return fe_build(inst, m, V(inst, wob_setpoint), V(inst, drive_speed));
 }
 
 static void fe_log_statistics(Instance *inst, void *model)
