@@ -45,14 +45,6 @@ static void shape_at(double xi, double l, Shape *s)
 static const double GAUSS_X[4] = {0.06943184420297371, 0.33000947820757187, 0.6699905217924281, 0.9305681557970262};
 static const double GAUSS_W[4] = {0.17392742256872692, 0.3260725774312731, 0.3260725774312731, 0.17392742256872692};
 
-static double dot(const double *a, const double *b)
-{
-    double s = 0;
-    int i;
-    for (i = 0; i < N; i++) s += a[i] * b[i];
-    return s;
-}
-
 /* m += c a^T b */
 static void add_outer(double *m, double c, const double *a, const double *b)
 {
@@ -60,12 +52,6 @@ static void add_outer(double *m, double c, const double *a, const double *b)
     for (i = 0; i < N; i++)
         if (a[i] != 0.0)
             for (j = 0; j < N; j++) m[i * N + j] += c * a[i] * b[j];
-}
-
-static void add_scaled(double *f, double c, const double *a)
-{
-    int i;
-    for (i = 0; i < N; i++) f[i] += c * a[i];
 }
 
 void fe_element_matrices(const FeElement *el, const FeMaterial *mat, double *m, double *k, double *g)
@@ -100,25 +86,86 @@ void fe_element_matrices(const FeElement *el, const FeMaterial *mat, double *m, 
     }
 }
 
+/* The coupling terms need only the slopes, the axial strain and the spin at the
+ * Gauss points: the small per-field shape vectors, without the 12-wide rows. */
+typedef struct {
+    double dh[4];  /* Hermite slopes for (v1, tz1, v2, tz2); theta_y uses (-, +, -, +) on (w1, ty1, w2, ty2) */
+    double l1, l2; /* linear shape functions */
+    double dl;     /* their slope: -dl, +dl */
+} Slopes;
+
+static const int IV[4] = {FE_V, FE_TZ, FE_NODE_DOFS + FE_V, FE_NODE_DOFS + FE_TZ};
+static const int IW[4] = {FE_W, FE_TY, FE_NODE_DOFS + FE_W, FE_NODE_DOFS + FE_TY};
+static const double SW[4] = {-1, 1, -1, 1}; /* theta_y = -w' in terms of (w1, ty1, w2, ty2) */
+
+static void slopes_at(double xi, double l, Slopes *s)
+{
+    s->dh[0] = (-6 * xi + 6 * xi * xi) / l;
+    s->dh[1] = 1 - 4 * xi + 3 * xi * xi;
+    s->dh[2] = -s->dh[0];
+    s->dh[3] = -2 * xi + 3 * xi * xi;
+    s->l1 = 1 - xi, s->l2 = xi, s->dl = 1 / l;
+}
+
+/* theta_z, theta_y, u', phi at a point from an element vector */
+static double slope_z(const Slopes *s, const double *q)
+{
+    return s->dh[0] * q[IV[0]] + s->dh[1] * q[IV[1]] + s->dh[2] * q[IV[2]] + s->dh[3] * q[IV[3]];
+}
+
+static double slope_y(const Slopes *s, const double *q)
+{
+    return -s->dh[0] * q[IW[0]] + s->dh[1] * q[IW[1]] - s->dh[2] * q[IW[2]] + s->dh[3] * q[IW[3]];
+}
+
+static double strain(const Slopes *s, const double *q) { return s->dl * (q[FE_NODE_DOFS + FE_U] - q[FE_U]); }
+
+static double spin(const Slopes *s, const double *q) { return s->l1 * q[FE_PHI] + s->l2 * q[FE_NODE_DOFS + FE_PHI]; }
+
+/* f += c * (row of the field) */
+static void add_z(double *f, double c, const Slopes *s)
+{
+    int a;
+    for (a = 0; a < 4; a++) f[IV[a]] += c * s->dh[a];
+}
+
+static void add_y(double *f, double c, const Slopes *s)
+{
+    int a;
+    for (a = 0; a < 4; a++) f[IW[a]] += c * SW[a] * s->dh[a];
+}
+
+static void add_u(double *f, double c, const Slopes *s)
+{
+    f[FE_U] -= c * s->dl;
+    f[FE_NODE_DOFS + FE_U] += c * s->dl;
+}
+
+static void add_phi(double *f, double c, const Slopes *s)
+{
+    f[FE_PHI] += c * s->l1;
+    f[FE_NODE_DOFS + FE_PHI] += c * s->l2;
+}
+
 void fe_element_coupling_force(const FeElement *el, const FeMaterial *mat, const double *q, const double *qd,
                                double omega_g, double *f)
 {
     double l = el->length, ea = mat->youngs * el->area, rj = mat->density * el->polar;
     int p;
     for (p = 0; p < 4; p++) {
-        Shape s;
-        double wl = GAUSS_W[p] * l, du, tz, ty, tzd, tyd, spin;
-        shape_at(GAUSS_X[p], l, &s);
-        du = dot(s.du, q), tz = dot(s.tz, q), ty = dot(s.ty, q);
-        tzd = dot(s.tz, qd), tyd = dot(s.ty, qd), spin = dot(s.phi, qd);
+        Slopes s;
+        double wl = GAUSS_W[p] * l, du, tz, ty, tzd, tyd, rate;
+        slopes_at(GAUSS_X[p], l, &s);
+        du = strain(&s, q), tz = slope_z(&s, q), ty = slope_y(&s, q);
+        tzd = slope_z(&s, qd), tyd = slope_y(&s, qd), rate = spin(&s, qd);
         /* -dU_c/dq: axial rows and bending rows */
-        add_scaled(f, -wl * ea * (1.5 * du * du + 0.5 * (tz * tz + ty * ty)), s.du);
-        add_scaled(f, -wl * ea * du * tz, s.tz);
-        add_scaled(f, -wl * ea * du * ty, s.ty);
+        add_u(f, -wl * ea * (1.5 * du * du + 0.5 * (tz * tz + ty * ty)), &s);
+        add_z(f, -wl * ea * du * tz, &s);
+        add_y(f, -wl * ea * du * ty, &s);
         /* velocity terms of T_c (the phi row has none): theta_y row rho J phi' tz',
          * theta_z row -rho J phi' ty', less the linear gyroscopic part */
-        add_scaled(f, -wl * rj * (spin - omega_g) * tzd, s.ty);
-        add_scaled(f, wl * rj * (spin - omega_g) * tyd, s.tz);
+        add_y(f, -wl * rj * (rate - omega_g) * tzd, &s);
+        add_z(f, wl * rj * (rate - omega_g) * tyd, &s);
     }
 }
 
@@ -128,15 +175,15 @@ void fe_element_coupling_mass(const FeElement *el, const FeMaterial *mat, const 
     double l = el->length, rj = mat->density * el->polar;
     int p;
     for (p = 0; p < 4; p++) {
-        Shape s;
+        Slopes s;
         double wl = GAUSS_W[p] * l, tz, ty, phia;
-        shape_at(GAUSS_X[p], l, &s);
-        tz = dot(s.tz, q), ty = dot(s.ty, q), phia = dot(s.phi, a);
+        slopes_at(GAUSS_X[p], l, &s);
+        tz = slope_z(&s, q), ty = slope_y(&s, q), phia = spin(&s, a);
         /* phi row (thesis Table B-11): rho J (tz ty'' - ty tz'') / 2;
          * theta_y row rho J tz phi'' / 2, theta_z row -rho J ty phi'' / 2 */
-        add_scaled(out, 0.5 * wl * rj * (tz * dot(s.ty, a) - ty * dot(s.tz, a)), s.phi);
-        add_scaled(out, 0.5 * wl * rj * tz * phia, s.ty);
-        add_scaled(out, -0.5 * wl * rj * ty * phia, s.tz);
+        add_phi(out, 0.5 * wl * rj * (tz * slope_y(&s, a) - ty * slope_z(&s, a)), &s);
+        add_y(out, 0.5 * wl * rj * tz * phia, &s);
+        add_z(out, -0.5 * wl * rj * ty * phia, &s);
     }
 }
 
@@ -145,13 +192,13 @@ double fe_element_coupling_energy(const FeElement *el, const FeMaterial *mat, co
     double l = el->length, ea = mat->youngs * el->area, rj = mat->density * el->polar, e = 0;
     int p;
     for (p = 0; p < 4; p++) {
-        Shape s;
+        Slopes s;
         double du, tz, ty;
-        shape_at(GAUSS_X[p], l, &s);
-        du = dot(s.du, q), tz = dot(s.tz, q), ty = dot(s.ty, q);
+        slopes_at(GAUSS_X[p], l, &s);
+        du = strain(&s, q), tz = slope_z(&s, q), ty = slope_y(&s, q);
         e += GAUSS_W[p] * l *
              (0.5 * ea * (du * du * du + du * (tz * tz + ty * ty)) +
-              0.5 * rj * dot(s.phi, qd) * (tz * dot(s.ty, qd) - ty * dot(s.tz, qd)));
+              0.5 * rj * spin(&s, qd) * (tz * slope_y(&s, qd) - ty * slope_z(&s, qd)));
     }
     return e;
 }

@@ -40,16 +40,19 @@ int band_lu(int n, int bw, double *a)
 
 void band_lu_solve(int n, int bw, const double *lu, double *b)
 {
-    int i, j;
+    int i, j, w = 2 * bw + 1;
     for (i = 0; i < n; i++) {
+        const double *row = lu + (size_t)i * (size_t)w + bw - i; /* row[j] = (i, j) */
         double s = b[i];
-        for (j = imax(0, i - bw); j < i; j++) s -= BAND_AT(lu, bw, i, j) * b[j];
+        for (j = imax(0, i - bw); j < i; j++) s -= row[j] * b[j];
         b[i] = s;
     }
     for (i = n - 1; i >= 0; i--) {
+        const double *row = lu + (size_t)i * (size_t)w + bw - i;
+        int last = imin(n - 1, i + bw);
         double s = b[i];
-        for (j = i + 1; j <= imin(n - 1, i + bw); j++) s -= BAND_AT(lu, bw, i, j) * b[j];
-        b[i] = s / BAND_AT(lu, bw, i, i);
+        for (j = i + 1; j <= last; j++) s -= row[j] * b[j];
+        b[i] = s / row[i];
     }
 }
 
