@@ -10,7 +10,11 @@
  *
  * Coordinates are deviations from the static equilibrium under gravity and the
  * static WOB (wob_setpoint at initialization), which also sets the neutral point
- * and the axial force of the gravitational stiffening.  The torsion angles are
+ * and the axial force of the gravitational stiffening.  A string whose compressed
+ * part would buckle (bending stiffness not positive definite) runs without
+ * lateral motion, with a warning; a lateral initial force on it is an error.
+ * Without a lateral initial deflection the bending DOFs stay exactly zero (every
+ * bending force is proportional to a bending coordinate) and are not integrated.  The torsion angles are
  * measured from the top's prescribed rotation (speed mode) and the axial
  * displacements from the hook's, so the free system has no rigid-body motion and a
  * reduced modal basis needs no static correction; a jump in a held drive or hook
@@ -22,6 +26,11 @@
  * gyroscopic matrix plus the bit law's and the dampers' slopes, so the dense
  * M^-1 K never appears (solver.h SOLVER_BDF_USER).  The coupling's acceleration
  * term Me(q) q'' (Me of order theta ~ 1e-3 of M) is applied to first order.
+ *
+ * The thesis' coupling (fe_coupling): axial-bending stiffness k2, k3, k4 as the
+ * gradient of the cubic strain energy of eq. 3.54, torsional-bending inertia Me in
+ * the rotation-invariant form of eq. 3.29 (fe_element.h); with it the gyroscopic
+ * terms take the local spin rate, without it the table speed.
  *
  * Bit laws: tanh_rational (thesis eq. 4.12-4.13) with the WOB law of eq. 4.11,
  * W = W0 + kf x0 (1 - sin theta_bit), W0 = wob_setpoint; karnopp_stribeck is
@@ -48,9 +57,6 @@
 #define GRAVITY 9.81
 #define NE FE_ELEMENT_DOFS
 #define MAX_STABILIZERS 4
-#ifndef ATOL_FACTOR
-#define ATOL_FACTOR 1.0
-#endif
 
 enum { FAMILY_AXIAL, FAMILY_TORSION, FAMILY_BENDING, FAMILIES }; /* the blocks, in this order */
 
@@ -1274,7 +1280,7 @@ static int fe_build(Instance *inst, Fe *m, double wob_static, double omega_bendi
             int local = m->local_of[i];
             scale = local == FE_PHI ? 1.0 : (local == FE_TY || local == FE_TZ) ? 1e-5 : 1e-3;
         }
-        atol[i] = atol[nx + i] = ATOL_FACTOR * config.rtol * scale;
+        atol[i] = atol[nx + i] = config.rtol * scale;
     }
     config.n = m->ns;
     config.method = SOLVER_BDF_USER;

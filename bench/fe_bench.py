@@ -1,0 +1,152 @@
+#!/usr/bin/env python3
+"""Speed of the FE model (model = fe) against its targets (issue 'FE model').
+
+String A with the thesis bit law at 100 RPM (stick-slip), 60 s at 1 ms
+communication steps, timed in the lean C importer bench/fmu_driver.c (built
+into _build/bench/ as run_bench.py does) for
+
+  full          140 DOF, coupling on, no lateral excitation (the bending DOFs
+                stay exactly zero and are not integrated)
+  full+lateral  the same with a lateral initial deflection (lateral_initial_force
+                100 N): all 140 DOF integrated, coupling terms active
+  reduced 12    fe_modes = 12
+
+and in fmpy (a Python doStep loop), and against a scipy solve_ivp (BDF, analytic
+Jacobian) run of the same linear-plus-bit-law system (the axial and torsional
+families of tests/fe_reference.py with the thesis law and the WOB on the bit).
+Targets: full >= 20x real time, reduced >= 300x.  Medians over --repeat runs
+(the machine is shared: load drifts hit all alike).  Prints one JSON document.
+"""
+
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+BUILD = ROOT / "_build" / "bench"
+sys.path.insert(0, str(ROOT / "tests"))
+
+RPM = 2 * math.pi / 60
+VR = {"model": 1, "initial_state": 3, "friction_law": 4, "pipe_length": 10, "pipe_id": 12, "collar_length": 13,
+      "bha_inertia": 22, "bha_damping": 23, "wob_setpoint": 52, "drive_speed": 50, "fe_modes": 202,
+      "lateral_initial_force": 208, "bit_speed": 100}
+BASE = [("--int", "model", 2), ("--int", "initial_state", 2), ("--int", "friction_law", 2),
+        ("--real", "pipe_length", 1000.0), ("--real", "pipe_id", 0.095), ("--real", "collar_length", 200.0),
+        ("--real", "bha_inertia", 0.0), ("--real", "bha_damping", 0.0), ("--real", "wob_setpoint", 1e5),
+        ("--real", "drive_speed", 100 * RPM)]
+CASES = {"full": [], "full+lateral": [("--real", "lateral_initial_force", 100.0)],
+         "reduced 12": [("--int", "fe_modes", 12)]}
+
+
+def driver():
+    exe = BUILD / "fmu_driver"
+    if not exe.exists():
+        import fmpy
+        BUILD.mkdir(parents=True, exist_ok=True)
+        subprocess.run([os.environ.get("CC", "cc"), "-O2", "-std=c99", "-I", str(Path(fmpy.__file__).parent / "c-code"),
+                        str(ROOT / "bench" / "fmu_driver.c"), "-o", str(exe), "-ldl"], check=True)
+    return exe
+
+
+def run_c(exe, setters, stop, step):
+    cmd = [str(exe), str(ROOT / "_build/fmu/binaries/linux64/Drillstring.so"), str(ROOT / "_build/fmu"),
+           "--stop", repr(stop), "--step", repr(step), "--output", str(VR["bit_speed"])]
+    for flag, name, value in BASE + setters:
+        cmd += [flag, f"{VR[name]}={value!r}"]
+    r = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def run_fmpy(stop, step):
+    from fmu_session import Drillstring
+    with Drillstring(model="fe", initial_state="steady", friction_law="tanh_rational", pipe_length=1000.0,
+                     pipe_id=0.095, collar_length=200.0, bha_inertia=0.0, bha_damping=0.0, wob_setpoint=1e5,
+                     drive_speed=100 * RPM, logging=False) as fmu:
+        t, n, do = 0.0, int(round(stop / step)), fmu.fmu.doStep
+        t0 = time.perf_counter()
+        for _ in range(n):
+            do(currentCommunicationPoint=t, communicationStepSize=step)
+            t += step
+        return stop / (time.perf_counter() - t0)
+
+
+def run_scipy(stop):
+    """solve_ivp BDF of the axial + torsional families (the FMU's 'full' case without
+    its unexcited bending DOFs), thesis law, WOB on the bit, analytic Jacobian."""
+    import scipy.linalg as sl
+    from scipy.integrate import solve_ivp
+    import fe_reference as ref
+    p, omega, wob, kf, x0, k = ref.STRING_A, 100 * RPM, 1e5, 25e6, 1e-3, 0.04
+    m, kk, _, fam, _ = ref.assemble(p, wob=wob)
+    idx = fam["axial"] + fam["torsion"]
+    m, kk = m[np.ix_(idx, idx)], kk[np.ix_(idx, idx)]
+    n, nu = len(idx), len(fam["axial"])
+    bit_u, bit_phi = nu - 1, n - 1
+    minv = np.linalg.inv(m)
+    a = -minv @ kk
+    f = lambda w: np.tanh(w) + 2 * w / (1 + w * w)
+    df = lambda w: 1 / np.cosh(w) ** 2 + 2 * (1 - w * w) / (1 + w * w) ** 2
+
+    def rhs(t, y):
+        x, v = y[:n], y[n:]
+        w_bit, theta = omega + v[bit_phi], omega * t + x[bit_phi]
+        load = kf * x0 * (1 - math.sin(theta))
+        force = np.zeros(n)
+        force[bit_phi] = -k * (wob + load) * f(w_bit)
+        force[bit_u] = -load
+        return np.concatenate([v, a @ x + minv @ force])
+
+    def jac(t, y):
+        x, v = y[:n], y[n:]
+        w_bit, theta = omega + v[bit_phi], omega * t + x[bit_phi]
+        load = kf * x0 * (1 - math.sin(theta))
+        j = np.zeros((2 * n, 2 * n))
+        j[:n, n:] = np.eye(n)
+        j[n:, :n] = a
+        j[n:, n + bit_phi] = -minv[:, bit_phi] * k * (wob + load) * df(w_bit)
+        return j
+
+    comp = np.cumsum([l / (p["shear_modulus"] * jp) for l, _, _, jp in ref.mesh(p)])
+    torque = k * (wob + kf * x0) * f(omega)
+    y0 = np.zeros(2 * n)
+    y0[nu:n] = -torque * comp
+    y0[:nu] = -kf * x0 * np.cumsum([l / (p["youngs_modulus"] * ar) for l, ar, _, _ in ref.mesh(p)])
+    t0 = time.perf_counter()
+    sol = solve_ivp(rhs, (0, stop), y0, method="BDF", jac=jac, rtol=1e-6, atol=1e-9)
+    wall = time.perf_counter() - t0
+    return stop / wall, int(sol.nfev), sol.status
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--stop", type=float, default=60.0, help="simulated time [s]")
+    ap.add_argument("--step", type=float, default=1e-3, help="communication step [s]")
+    ap.add_argument("--repeat", type=int, default=3, help="repeats of each timed C run")
+    ap.add_argument("--scipy-stop", type=float, default=10.0, help="simulated time of the scipy reference [s]")
+    args = ap.parse_args()
+    exe = driver()
+    rtf = {name: [] for name in CASES}
+    for _ in range(args.repeat):
+        for name, setters in CASES.items():
+            rtf[name].append(run_c(exe, setters, args.stop, args.step)["realtime_factor"])
+    out = {"load_average": os.getloadavg(), "c_driver_realtime_factor": {n: statistics.median(v) for n, v in rtf.items()},
+           "c_driver_runs": rtf, "fmpy_realtime_factor_full": run_fmpy(args.stop, args.step)}
+    scipy_rtf, nfev, status = run_scipy(args.scipy_stop)
+    out["scipy_bdf_realtime_factor"] = scipy_rtf
+    out["scipy_bdf_rhs_evaluations"] = nfev
+    out["c_full_over_scipy"] = out["c_driver_realtime_factor"]["full"] / scipy_rtf
+    out["targets_met"] = {"full >= 20x": out["c_driver_realtime_factor"]["full"] >= 20,
+                          "reduced 12 >= 300x": out["c_driver_realtime_factor"]["reduced 12"] >= 300}
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
