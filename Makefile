@@ -4,6 +4,8 @@ VENV := .venv
 PY := $(VENV)/bin/python
 BUILD ?= _build
 FMU ?= dist/Drillstring.fmu
+TOPDRIVE_FMU ?= $(dir $(FMU))TopDrive.fmu
+SSP ?= examples/drilling_system.ssp
 # maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j)
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless
 
@@ -36,12 +38,15 @@ fmu: setup
 	  -DPython3_EXECUTABLE=$(CURDIR)/$(PY) -DCMAKE_BUILD_TYPE=Release > $(BUILD)/cmake.log || (cat $(BUILD)/cmake.log; exit 1)
 	cmake --build $(BUILD)/cmake -j2
 	$(PY) build/package_fmu.py $(BUILD)/fmu $(FMU)
+	$(PY) build/package_fmu.py --documentation fmu-src/topdrive/documentation $(BUILD)/cmake/fmus/TopDrive $(TOPDRIVE_FMU)
+	PYTHONPATH=python-harness $(PY) -m drillsim.ssp python-harness/examples/soft_torque.toml $(SSP) \
+	  --fmu $(FMU) --topdrive-fmu $(TOPDRIVE_FMU)
 
 demo: fmu
 	$(VENV)/bin/drillsim demo --out out/demo
 
 test: fmu
-	$(PY) -m pytest tests python-harness/tests -q
+	PYTHONPATH=python-harness $(PY) -m pytest tests python-harness/tests -q
 
 # Memory checks (tests/memcheck/memcheck_driver.c): every model through instantiate,
 # stick-slip steps, FMU state save/restore/serialize, reset, error paths and free.
@@ -75,4 +80,4 @@ bench: fmu
 	$(PY) bench/run_sweep_bench.py
 
 clean:
-	rm -rf $(BUILD) dist out
+	rm -rf $(BUILD) dist out $(SSP)
