@@ -165,6 +165,17 @@ def _stats_us(x):
             "max": float(np.max(x))}
 
 
+def _steal_seconds():
+    """CPU time the hypervisor took from this machine's CPUs so far [s] (Linux
+    /proc/stat 'steal', summed over CPUs), or None where unknown."""
+    try:
+        with open("/proc/stat") as f:
+            fields = f.readline().split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
 def _set_realtime(cpu=None, realtime=False):
     notes = []
     if cpu is not None:
@@ -263,6 +274,7 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
         clock = time.perf_counter
         gc_was_enabled = gc.isenabled()
         gc.disable()
+        steal0 = _steal_seconds()
         t0_wall = clock() + 0.05  # first tick shortly after the handshake
         try:
             _sleep_until(t0_wall)
@@ -327,6 +339,7 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
         finally:
             if gc_was_enabled:
                 gc.enable()
+        steal1 = _steal_seconds()
         _goodbye(sock)
         result = rec.result()
     finally:
@@ -344,6 +357,7 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
         "overruns": int((work > h).sum()),
         "lateness_us": _stats_us(lateness), "rtt_us": _stats_us(rtt[received]),
         "work_us": _stats_us(work), "pickup_us": _stats_us(pickup[received]), "notes": notes,
+        "steal_s": None if steal0 is None or steal1 is None else steal1 - steal0,
     }
     first = np.flatnonzero(missed)
     report["first_miss_step"] = int(first[0]) if first.size else None
@@ -398,6 +412,9 @@ def format_report(r):
         f"  command picked up [us] p50 {pick['p50']:.1f}  p99 {pick['p99']:.1f}  max {pick['max']:.1f}"
         "  (after the simulator's work)",
     ]
+    if r.get("steal_s") is not None:
+        lines.append(f"  CPU steal             {1e3 * r['steal_s']:.0f} ms over both CPUs during the run "
+                     "(time the hypervisor ran something else)")
     if r["notes"]:
         lines.append("  scheduling: " + "; ".join(r["notes"]))
     return "\n".join(lines)
