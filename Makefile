@@ -9,7 +9,7 @@ SSP ?= examples/drilling_system.ssp
 # maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j)
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless
 
-.PHONY: all setup system-packages fmu demo test bench clean check-memory crosscheck importers
+.PHONY: all setup system-packages fmu demo test test-slow bench clean check-memory crosscheck importers
 
 all: fmu
 
@@ -46,7 +46,11 @@ demo: fmu
 	$(VENV)/bin/drillsim demo --out out/demo
 
 test: fmu
-	PYTHONPATH=python-harness $(PY) -m pytest tests python-harness/tests -q
+	PYTHONPATH=python-harness $(PY) -m pytest tests python-harness/tests -q -m "not slow" --durations=10
+
+# the slow suite: valgrind/ASan (check-memory), optional importers built from source
+test-slow: fmu
+	PYTHONPATH=python-harness $(PY) -m pytest tests python-harness/tests -q -m slow
 
 # Memory checks (tests/memcheck/memcheck_driver.c): every model through instantiate,
 # stick-slip steps, FMU state save/restore/serialize, reset, error paths and free.
