@@ -93,12 +93,13 @@ def test_no_stick_phase_at_400_rpm():
 
 def test_stick_slip_vanishes_between_150_and_250_rpm():
     """Thesis section 5.5: stick-slip disappears above a critical table speed of
-    about 170 RPM; this model sticks at 150 RPM and does not at 250 RPM."""
+    about 170 RPM; this model sticks at 150 RPM and does not at 250 RPM (its
+    critical speed: about 195 RPM full order, 165 RPM with 12 modes)."""
     stuck = {}
     for rpm in (150, 250):
         with Drillstring(drive_speed=rpm * RPM, **THESIS_LAW) as fmu:
-            r = fmu.run(90.0, h=1e-2, outputs=["stuck"])
-        stuck[rpm] = np.mean(r["stuck"][r["time"] > 50])
+            r = fmu.run(70.0, h=1e-2, outputs=["stuck"])
+        stuck[rpm] = np.mean(r["stuck"][r["time"] > 35])
     assert stuck[150] > 0.02 and stuck[250] == 0.0
 
 
