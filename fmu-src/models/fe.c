@@ -20,6 +20,12 @@
  * reduced modal basis needs no static correction; a jump in a held drive or hook
  * speed is an impulse on the free DOFs (consistent mass).
  *
+ * Inputs read: drive_speed (speed mode; its start value is also the table speed
+ * of the bending frequencies), drive_torque (torque mode), wob_setpoint (the static
+ * WOB at initialization; later the W0 of the WOB law or the imposed WOB, its
+ * excess over the static WOB pushing the bit up), hook_speed (the top's axial
+ * motion), mud_torque (on the bit).
+ *
  * Equations M q'' + Omega G q' + K q = f(t, q, q') + coupling(q, q', q''), in first-order
  * form [q, q'] for CVODE's BDF.  CVODE's Newton systems are solved through
  * M + gamma C + gamma^2 K (banded; dense modal in reduced order), with C the
