@@ -1228,7 +1228,7 @@ static int compute_frequencies(Fe *m, Instance *inst)
  * initialization, which a restored state carries. */
 static int fe_build(Instance *inst, Fe *m, double wob_static, double omega_bending)
 {
-    SolverConfig config;
+    SolverConfig config = {0}; /* fields added later stay zero (their defaults) */
     double *atol;
     int i, f, nx;
     m->inst = inst;
