@@ -64,8 +64,8 @@ def test_steady_drilling_under_constant_hook_load_has_the_closed_form_rate_of_pe
 def test_operating_points_oscillate_where_linear_stability_says_and_only_there():
     """Linear stability of steady drilling (rgd_stability.py) puts the boundary of
     this case between 100 and 110 RPM.  Nudged from steady drilling, the FMU's bit
-    speed oscillation grows at 60 and 90 RPM (inside: at 60 RPM into stick-slip) and
-    dies out at 120 and 180 RPM (outside)."""
+    speed oscillation grows at 60 and 90 RPM (inside: at 60 RPM to a swing larger
+    than the drive speed itself) and dies out at 120 and 180 RPM (outside)."""
     chain = ([97.5, 197.5], [938.0, 938.0], [0.0, 0.0], [0.0, 300.0])
     axial = (RGD_CASE["axial_mass"], RGD_CASE["axial_stiffness"], RGD_CASE["axial_damping"])
     law = (4, LAW["a"], LAW["eps"], LAW["zeta"])
@@ -82,7 +82,7 @@ def test_operating_points_oscillate_where_linear_stability_says_and_only_there()
         else:
             assert late < 0.1 * nudge
         if rpm == 60.0:
-            assert window(r, "stuck", 20.0, 60.0).any()
+            assert late > rpm * RPM
 
 
 def test_bit_at_rest_on_bottom_indents_until_the_cutting_force_carries_the_load():

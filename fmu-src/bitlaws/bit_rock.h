@@ -11,13 +11,20 @@
  *                      d = N (x(t) - x(t_N)), t_N the last time the bit was one blade
  *                      passage 2 pi/N behind its present angle (a state-dependent
  *                      delay read from the history of depth by angle);
- *                      W = zeta eps a d + g sigma a l, T = eps a^2 d / 2 + mu gamma a g sigma a l / 2,
- *                      g the wear-flat engagement: 0 off bottom (d <= 0), d/d_c while the
- *                      flats come into contact (0 < d < d_c), 1 beyond.  At rest the bit
- *                      holds any torque up to that T (Karnopp stick with the band).
+ *                      W = c zeta eps a d + g sigma a l,
+ *                      T = c eps a^2 d / 2 + mu gamma a g sigma a l / 2,
+ *                      g the wear-flat engagement: 0 off bottom (d <= 0), d/d_c while
+ *                      the flats come into contact (0 < d < d_c), 1 beyond; c the
+ *                      cutting factor: the cutters cut only while their path goes into
+ *                      the rock, i.e. while the cutting power eps a d (a w/2 + zeta v)
+ *                      is positive (w bit speed, v bit axial velocity).  c = 1 there and
+ *                      fades to 0 over rgd_cut_band of faster upward motion, so the
+ *                      rock never drives the bit (the delay-kinematic law alone lets a
+ *                      bit that jumps up take energy from the rock).  At rest the bit
+ *                      holds any torque up to T (Karnopp stick with the band).
  *
- * The engagement e (penetration, or depth of cut) decides the contact mode; the
- * mode changes only at roots of e and e - d_c, so each mode's forces are smooth. */
+ * The engagement and the cutting direction decide the contact mode; the mode
+ * changes only at roots, so each mode's forces are smooth in the state. */
 #ifndef BIT_ROCK_H
 #define BIT_ROCK_H
 
@@ -25,7 +32,10 @@
 #include "../instance.h"
 #include "friction.h"
 
-typedef enum { CONTACT_OFF, CONTACT_PARTIAL, CONTACT_FULL } Contact;
+/* contact mode: the engagement (two low bits) and, for rgd, the cutting state */
+enum { CONTACT_OFF = 0, CONTACT_PARTIAL = 1, CONTACT_FULL = 2, CUT_RAMP = 4, CUT_NONE = 8 };
+typedef int Contact;
+#define CONTACT_ENGAGEMENT(c) ((c) & 3)
 
 typedef struct {
     int law;             /* BitRockLaw */
@@ -33,8 +43,15 @@ typedef struct {
     double kf, s0;       /* formation_contact: stiffness [N/m], lobe amplitude [m] */
     int lobes;
     int blades;          /* rgd */
-    double a, eps, zeta, sigma, wear, mu, gamma, d_contact;
+    double a, eps, zeta, sigma, wear, mu, gamma, d_contact, cut_band;
 } BitRock;
+
+/* the bit's state as the law sees it */
+typedef struct {
+    double e;            /* engagement: penetration (formation_contact) or depth of cut (rgd) [m] */
+    double w, v;         /* bit speed (0 when stuck) [rad/s], bit axial velocity (down) [m/s] */
+    double wob;          /* the law's WOB [N] (bit_rock_load) */
+} BitLoad;
 
 void bit_rock_read(BitRock *b, const Instance *inst);
 /* checks of the law's parameters beyond the table's limits (logs, returns non-zero) */
@@ -49,29 +66,31 @@ double formation_penetration(const BitRock *b, double gap, double phi);
 /* engagement: rgd depth of cut per revolution [m] from the depth-by-angle history */
 double rgd_depth_of_cut(const BitRock *b, DelayBuffer *surface, double depth, double phi);
 
-/* WOB [N] in a contact mode at engagement e */
-double bit_rock_wob(const BitRock *b, Contact mode, double e);
+/* fill L->wob for a contact mode */
+void bit_rock_load(const BitRock *b, Contact mode, BitLoad *L);
 /* largest torque [N.m] the bit holds at rest */
-double bit_rock_static_torque(const BitRock *b, const Friction *f, Contact mode, double e, double wob);
+double bit_rock_static_torque(const BitRock *b, const Friction *f, Contact mode, const BitLoad *L);
 /* torque [N.m] opposing a bit sliding at speed >= 0 */
-double bit_rock_slip_torque(const BitRock *b, const Friction *f, Contact mode, double e, double wob, double speed);
+double bit_rock_slip_torque(const BitRock *b, const Friction *f, Contact mode, const BitLoad *L, double speed);
 /* torque of a law without a stick phase at signed speed */
-double bit_rock_smooth_torque(const BitRock *b, const Friction *f, double wob, double speed);
+double bit_rock_smooth_torque(const BitRock *b, const Friction *f, const BitLoad *L, double speed);
 
 /* contact root functions: how many, their values, directions for a mode, the mode
- * after the roots in info fired, and the mode a given engagement implies */
+ * after the roots in info fired, and the mode a given state implies */
 int bit_rock_nroots(const BitRock *b);
-void bit_rock_roots(const BitRock *b, double e, double *g);
+void bit_rock_roots(const BitRock *b, const BitLoad *L, double *g);
 void bit_rock_root_directions(const BitRock *b, Contact mode, int *dir);
 Contact bit_rock_after_root(const BitRock *b, Contact mode, const int *info);
-/* mode from the value; e == 0 is in contact when the bit is pressed down (load > 0) */
-Contact bit_rock_contact_of(const BitRock *b, double e, double load);
+/* e == 0 counts as contact when the bit is pressed down (load > 0) */
+Contact bit_rock_contact_of(const BitRock *b, const BitLoad *L, double load);
 
 /* formation_contact */
 double formation_wob(const BitRock *b, Contact mode, double e);
-/* rgd */
-double rgd_wob(const BitRock *b, Contact mode, double d);
-double rgd_torque(const BitRock *b, Contact mode, double d);
+/* rgd: forces for a mode at depth of cut d with cutting factor c */
+double rgd_cutting_factor(const BitRock *b, Contact mode, double w, double v);
+double rgd_cutting_direction(const BitRock *b, double w, double v);
+double rgd_wob(const BitRock *b, Contact mode, double d, double c);
+double rgd_torque(const BitRock *b, Contact mode, double d, double c);
 /* rgd steady drilling at speed omega > 0 and rate of penetration v: depth of cut */
 double rgd_steady_depth(double omega, double v);
 

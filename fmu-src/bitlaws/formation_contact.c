@@ -13,5 +13,5 @@ double formation_penetration(const BitRock *b, double gap, double phi)
 
 double formation_wob(const BitRock *b, Contact mode, double e)
 {
-    return mode == CONTACT_OFF ? 0.0 : b->kf * e;
+    return CONTACT_ENGAGEMENT(mode) == CONTACT_OFF ? 0.0 : b->kf * e;
 }

@@ -1,27 +1,44 @@
-/* DLPM: distributed-lumped torsional model (Alkaragoolee & Bryant 2021).
+/* DLPM: distributed-lumped torsional model (Alkaragoolee & Bryant 2021), with an
+ * axial transmission line alongside the torsional one for the axial bit-rock laws
+ * (the distributed axial-torsional model of Aarsnes and Detournay).
  *
- * The drill pipe and, optionally, the drill collar are lossless torsional
- * transmission lines.  Speed w and torque T in a section are carried by a
+ * The drill pipe and, optionally, the drill collar are lossless transmission
+ * lines.  In torsion, speed w and torque T in a section are carried by a
  * down-going wave a = (w + T/Z)/2 and an up-going wave b = (w - T/Z)/2 that travel
- * unchanged over the section's delay tau = L sqrt(rho/G).  Only two waves are stored:
- * A, what leaves the top downwards, and B, what leaves the bit upwards; the
+ * unchanged over the section's delay tau = L sqrt(rho/G), Z = J sqrt(G rho).  The
+ * axial line is the same with the downward velocity v, the compressive force F
+ * carried downward, Z = A sqrt(E rho) and tau = L sqrt(rho/E); it carries the
+ * departure from the static state (gravity and the nominal WOB W0 = wob_setpoint
+ * are a static load that superposes).  Per line only two waves are stored: A,
+ * what leaves the top downwards, and B, what leaves the bit upwards; the
  * pipe-collar joint is memoryless, so everything arriving at either end is a fixed
- * combination of A and B at known earlier times (reflection and transmission at the
- * joint included, to all orders).
+ * combination of A and B at known earlier times (reflection and transmission at
+ * the joint included, to all orders).
  *
- * The lumped ends are the only ODEs: the BHA (and the drive in torque mode), with
- * the incoming wave as a known forcing.  CVODE integrates them with root functions
- * for the Karnopp stick/slip switches, so transitions are located, not chattered.
- * CVODE steps freely (never more than the shortest delay, so the forcing is always
+ * The lumped ends are the only ODEs: the BHA in torsion (and the drive in torque
+ * mode), and for the axial laws the BHA's axial mass M (axial_mass, damping
+ * axial_damping to ground) below the axial line,
+ *
+ *     M v' = F2 + W0 - W - C v,   F2 = Z (2 a_in - v),   u' = v - V,
+ *
+ * u = x - z the bit depth below the rock frame z that moves down with the hook
+ * (the hook moves at hook_speed V: the line's top velocity).  CVODE integrates
+ * them with root functions for the Karnopp stick/slip switches and the contact
+ * changes of the bit-rock law, so transitions are located, not chattered.  CVODE
+ * steps freely (never more than the shortest delay, so the forcing is always
  * known) and the communication points are served from its dense output; it is
- * restarted only where the right-hand side changes discontinuously. */
+ * restarted only where the right-hand side changes discontinuously.  The bit
+ * depth by (largest) bit angle is recorded as in the lumped model: rgd reads the
+ * depth one blade passage back from it, every law reports depth_of_cut from it. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "../bitlaws/bit_rock.h"
 #include "../bitlaws/friction.h"
+#include "../delay_buffer.h"
 #include "../instance.h"
 #include "../line_modes.h"
 #include "../serialize.h"
@@ -29,111 +46,183 @@
 #include "../wave_history.h"
 
 #define PI 3.141592653589793
+#define GRAVITY 9.80665
+#define MAX_ROOTS 5
 
-enum { W_BIT, THETA_BIT, W_TOP, THETA_TOP, MAX_STATES };
+/* torsional states first; the axial u, v follow (indices iu, iv) */
+enum { W_BIT, THETA_BIT, W_TOP, THETA_TOP, MAX_STATES = 6 };
 typedef enum { MODE_FREE, MODE_STICK, MODE_SLIP } BitMode;
+
+/* one transmission line: pipe and optional collar */
+typedef struct {
+    int has_collar;
+    double Zp, Zc, Zb;          /* impedances: pipe, collar, bottom section */
+    double tau_p, tau_c;        /* one-way delays [s] */
+    double Rp, Tcp, Tpc, Rc;    /* joint: b_pipe = Rp a_pipe + Tcp b_collar; a_collar = Tpc a_pipe + Rc b_collar */
+    double delay_min;           /* shortest delay the waves are read back over */
+    WaveHistory A, B;
+} Line;
 
 typedef struct {
     Instance *inst;
-    /* line */
-    int has_collar;
-    double Zp, Zc, Zb;          /* impedances: pipe, collar, bottom section [N.m.s/rad] */
-    double tau_p, tau_c;        /* one-way delays [s] */
-    double Rp, Tcp, Tpc, Rc;    /* joint: b_pipe = Rp a_pipe + Tcp b_collar; a_collar = Tpc a_pipe + Rc b_collar */
+    Line tor, ax;
+    int axial;                  /* the axial line and the BHA mass are simulated */
     double compliance;          /* sum L/(G J) [rad/(N.m)] */
-    double delay_min, dt;       /* shortest delay used, wave sample spacing [s] */
-    WaveHistory A, B;
-    /* lumped ends and friction */
+    double delay_min, dt;       /* shortest delay of both lines, wave sample spacing [s] */
+    /* lumped ends and bit */
     int torque_mode;
     double Jb, Cb, Jd, Cd;
+    double Mb, Cab, weight;     /* axial BHA mass [kg], damping [N.s/m], weight of string and BHA [N] */
     Friction friction;
+    BitRock rock;
+    int has_stick, kroot, nroots;
     /* inputs held over the current step */
-    double w_drive, wob, mud, drive_torque;
+    double w_drive, wob, mud, drive_torque, hook_speed;
+    double t_hook, z_hook0;     /* the rock frame z(t) = z_hook0 + hook_speed (t - t_hook) */
     /* state */
     Solver *solver;
-    int n;                      /* CVODE states: 2 (speed mode) or 4 */
+    int n, iu, iv;              /* CVODE states */
     double y[MAX_STATES];       /* at the last communication point */
+    double y_solver[MAX_STATES];/* where CVODE stands */
     double theta_top;           /* speed mode: surface angle, exact for held speeds */
     BitMode mode;
     int dir;                    /* MODE_SLIP: +1/-1, the sliding direction */
+    Contact contact;
     /* A root CVODE found beyond the current communication point: handled (solver
      * restarted) only when the clock reaches it, so dense output up to it stays valid. */
     int root_pending;
     double t_root, y_root[MAX_STATES];
+    int root_info[MAX_ROOTS];
     double t_comm;
+    /* depth of the bit by largest bit angle reached */
+    DelayBuffer surface;
+    double t0;
+    long depth_k;               /* next grid index of the depth record */
+    double key_max;
+    long late_queries;
 } Dlpm;
 
 /* ---- waves ------------------------------------------------------------------------ */
 
 /* the down-going wave arriving at the bit at time t */
-static double wave_in_bit(Dlpm *m, double t)
+static double wave_in_bit(Line *l, double t)
 {
-    if (!m->has_collar) return wave_at(&m->A, t - m->tau_p);
-    return m->Tpc * wave_at(&m->A, t - m->tau_p - m->tau_c) + m->Rc * wave_at(&m->B, t - 2 * m->tau_c);
+    if (!l->has_collar) return wave_at(&l->A, t - l->tau_p);
+    return l->Tpc * wave_at(&l->A, t - l->tau_p - l->tau_c) + l->Rc * wave_at(&l->B, t - 2 * l->tau_c);
 }
 
 /* the up-going wave arriving at the top at time t */
-static double wave_in_top(Dlpm *m, double t)
+static double wave_in_top(Line *l, double t)
 {
-    if (!m->has_collar) return wave_at(&m->B, t - m->tau_p);
-    return m->Rp * wave_at(&m->A, t - 2 * m->tau_p) + m->Tcp * wave_at(&m->B, t - m->tau_p - m->tau_c);
+    if (!l->has_collar) return wave_at(&l->B, t - l->tau_p);
+    return l->Rp * wave_at(&l->A, t - 2 * l->tau_p) + l->Tcp * wave_at(&l->B, t - l->tau_p - l->tau_c);
+}
+
+/* ---- bit-rock ------------------------------------------------------------------------ */
+
+static double hook_depth(const Dlpm *m, double t) { return m->z_hook0 + m->hook_speed * (t - m->t_hook); }
+
+static double bit_depth(const Dlpm *m, double t, const double *y)
+{
+    return hook_depth(m, t) + (m->axial ? y[m->iu] : 0.0);
+}
+
+static double engagement(Dlpm *m, double t, const double *y)
+{
+    switch (m->rock.law) {
+    case BitRockLaw_formation_contact: return formation_penetration(&m->rock, y[m->iu], y[THETA_BIT]);
+    case BitRockLaw_rgd:
+        if (y[THETA_BIT] - 2 * PI / m->rock.blades > delay_last_key(&m->surface)) m->late_queries++;
+        return rgd_depth_of_cut(&m->rock, &m->surface, bit_depth(m, t, y), y[THETA_BIT]);
+    default: return 0.0;
+    }
+}
+
+/* what the law sees at (t, y) in the present modes, WOB included */
+static BitLoad bit_load(Dlpm *m, double t, const double *y)
+{
+    BitLoad L;
+    L.e = m->axial ? engagement(m, t, y) : 0.0;
+    L.w = m->mode == MODE_STICK ? 0.0 : y[W_BIT];
+    L.v = m->axial ? y[m->iv] : m->hook_speed;
+    if (m->axial) bit_rock_load(&m->rock, m->contact, &L);
+    else L.wob = m->wob;
+    return L;
 }
 
 /* torque applied to the bit by everything but friction, at bit speed w */
 static double applied_torque(Dlpm *m, double t, double w)
 {
-    return m->Zb * (2 * wave_in_bit(m, t) - w) - m->Cb * w - m->mud;
+    return m->tor.Zb * (2 * wave_in_bit(&m->tor, t) - w) - m->Cb * w - m->mud;
 }
 
-static double friction_torque(Dlpm *m, double t, double w)
+static double static_torque(Dlpm *m, const BitLoad *L)
+{
+    return bit_rock_static_torque(&m->rock, &m->friction, m->contact, L);
+}
+
+static double friction_torque(Dlpm *m, double t, double w, const BitLoad *L)
 {
     switch (m->mode) {
     case MODE_STICK: return applied_torque(m, t, 0.0);
-    case MODE_SLIP: return m->dir * friction_slip_torque(&m->friction, m->wob, fabs(w));
+    case MODE_SLIP: return m->dir * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, L, fabs(w));
     case MODE_FREE: break;
     }
-    return friction_smooth_torque(&m->friction, m->wob, w);
+    return bit_rock_smooth_torque(&m->rock, &m->friction, L, w);
 }
 
 static int rhs(double t, const double *y, double *ydot, void *user)
 {
     Dlpm *m = (Dlpm *)user;
+    BitLoad L = bit_load(m, t, y);
     if (m->mode == MODE_STICK) {
         ydot[W_BIT] = 0.0;
         ydot[THETA_BIT] = 0.0;
     } else {
-        ydot[W_BIT] = (applied_torque(m, t, y[W_BIT]) - friction_torque(m, t, y[W_BIT])) / m->Jb;
+        ydot[W_BIT] = (applied_torque(m, t, y[W_BIT]) - friction_torque(m, t, y[W_BIT], &L)) / m->Jb;
         ydot[THETA_BIT] = y[W_BIT];
     }
     if (m->torque_mode) {
-        double T1 = m->Zp * (y[W_TOP] - 2 * wave_in_top(m, t));
+        double T1 = m->tor.Zp * (y[W_TOP] - 2 * wave_in_top(&m->tor, t));
         ydot[W_TOP] = (m->drive_torque - m->Cd * y[W_TOP] - T1) / m->Jd;
         ydot[THETA_TOP] = y[W_TOP];
+    }
+    if (m->axial) {
+        double v = y[m->iv], F2 = m->ax.Zb * (2 * wave_in_bit(&m->ax, t) - v);
+        ydot[m->iu] = v - m->hook_speed;
+        ydot[m->iv] = (F2 + m->rock.wob0 - L.wob - m->Cab * v) / m->Mb;
     }
     return 0;
 }
 
 /* Karnopp switches: slipping, the bit entering the band from either side;
- * stuck, the applied torque reaching the static friction in either direction. */
+ * stuck, the applied torque reaching the static friction in either direction.
+ * Then the contact changes of the bit-rock law. */
 static int roots(double t, const double *y, double *g, void *user)
 {
     Dlpm *m = (Dlpm *)user;
-    if (m->mode == MODE_STICK) {
-        double Tab = applied_torque(m, t, 0.0), Ts = friction_static_torque(&m->friction, m->wob);
-        g[0] = Tab - Ts;
-        g[1] = -Tab - Ts;
-    } else {
-        g[0] = m->dir * y[W_BIT] - m->friction.band;
-        g[1] = m->dir * y[W_BIT] + m->friction.band;
+    BitLoad L = bit_load(m, t, y);
+    if (m->has_stick) {
+        if (m->mode == MODE_STICK) {
+            double Tab = applied_torque(m, t, 0.0), Ts = static_torque(m, &L);
+            g[0] = Tab - Ts;
+            g[1] = -Tab - Ts;
+        } else {
+            g[0] = m->dir * y[W_BIT] - m->friction.band;
+            g[1] = m->dir * y[W_BIT] + m->friction.band;
+        }
     }
+    if (m->nroots > m->kroot) bit_rock_roots(&m->rock, &L, g + m->kroot);
     return 0;
 }
 
 static int set_root_directions(Dlpm *m)
 {
-    int up[2] = {1, 1}, down[2] = {-1, -1};
-    if (m->mode == MODE_FREE) return 0;
-    return solver_set_root_directions(m->solver, m->mode == MODE_STICK ? up : down);
+    int dir[MAX_ROOTS] = {0, 0, 0, 0, 0};
+    if (m->nroots == 0) return 0;
+    if (m->has_stick && m->mode != MODE_FREE) dir[0] = dir[1] = m->mode == MODE_STICK ? 1 : -1;
+    bit_rock_root_directions(&m->rock, m->contact, dir + m->kroot);
+    return solver_set_root_directions(m->solver, dir);
 }
 
 /* ---- recording the waves that leave the ends -------------------------------------- */
@@ -142,27 +231,64 @@ static int set_root_directions(Dlpm *m)
 static int record_from_solver(Dlpm *m, double t_limit)
 {
     double y[MAX_STATES];
-    while (wave_next_time(&m->B) <= t_limit) {
-        double s = wave_next_time(&m->B);
+    while (wave_next_time(&m->tor.B) <= t_limit) {
+        double s = wave_next_time(&m->tor.B);
         if (solver_state_at(m->solver, s, y)) return 1;
-        if (wave_push_next(&m->B, y[W_BIT] - wave_in_bit(m, s))) return 1;
+        if (wave_push_next(&m->tor.B, y[W_BIT] - wave_in_bit(&m->tor, s))) return 1;
+        if (m->axial && wave_push_next(&m->ax.B, y[m->iv] - wave_in_bit(&m->ax, s))) return 1;
     }
-    while (m->torque_mode && wave_next_time(&m->A) <= t_limit) {
-        double s = wave_next_time(&m->A);
+    while (m->torque_mode && wave_next_time(&m->tor.A) <= t_limit) {
+        double s = wave_next_time(&m->tor.A);
         if (solver_state_at(m->solver, s, y)) return 1;
-        if (wave_push_next(&m->A, y[W_TOP] - wave_in_top(m, s))) return 1;
+        if (wave_push_next(&m->tor.A, y[W_TOP] - wave_in_top(&m->tor, s))) return 1;
     }
     return 0;
 }
 
-/* Speed mode: the top speed is the held input, so A is known up to t_limit. */
+/* Held top speeds: the waves leaving the top are known up to t_limit. */
 static int record_top(Dlpm *m, double t_limit)
 {
-    while (wave_next_time(&m->A) <= t_limit) {
-        double s = wave_next_time(&m->A);
-        if (wave_push_next(&m->A, m->w_drive - wave_in_top(m, s))) return 1;
+    while (!m->torque_mode && wave_next_time(&m->tor.A) <= t_limit) {
+        double s = wave_next_time(&m->tor.A);
+        if (wave_push_next(&m->tor.A, m->w_drive - wave_in_top(&m->tor, s))) return 1;
+    }
+    while (m->axial && wave_next_time(&m->ax.A) <= t_limit) {
+        double s = wave_next_time(&m->ax.A);
+        if (wave_push_next(&m->ax.A, m->hook_speed - wave_in_top(&m->ax, s))) return 1;
     }
     return 0;
+}
+
+/* The depth record, up to t_limit <= the communication point (so a restart there
+ * never has to take samples back). */
+static int record_depth(Dlpm *m, double t_limit)
+{
+    double y[MAX_STATES];
+    for (;;) {
+        double s = m->t0 + (double)m->depth_k * m->dt;
+        if (s > t_limit) return 0;
+        if (solver_state_at(m->solver, s, y)) return 1;
+        if (y[THETA_BIT] > m->key_max) m->key_max = y[THETA_BIT];
+        if (delay_push(&m->surface, s, m->key_max, bit_depth(m, s, y))) return 1;
+        m->depth_k++;
+    }
+}
+
+/* Never integrate where a wave arriving from a held top is not yet known, nor (rgd)
+ * so far that the depth one blade passage behind the bit lies beyond the record. */
+static int set_stop_time(Dlpm *m)
+{
+    double stop = HUGE_VAL;
+    if (!m->torque_mode)
+        stop = wave_last_time(&m->tor.A) - 2 * m->dt + m->tor.tau_p + (m->tor.has_collar ? m->tor.tau_c : 0.0);
+    if (m->axial)
+        stop = fmin(stop, wave_last_time(&m->ax.A) - 2 * m->dt + m->ax.tau_p + (m->ax.has_collar ? m->ax.tau_c : 0.0));
+    if (m->rock.law == BitRockLaw_rgd) {
+        double ts = solver_time(m->solver), w = fmax(fabs(m->y_solver[W_BIT]), 1.0);
+        double room = delay_last_key(&m->surface) + 2 * PI / m->rock.blades - m->y_solver[THETA_BIT];
+        stop = fmin(stop, ts + fmax(0.25 * room / w, 1e-6));
+    }
+    return stop < HUGE_VAL ? solver_set_stop_time(m->solver, stop) : 0;
 }
 
 /* ---- events ----------------------------------------------------------------------- */
@@ -173,10 +299,22 @@ static const char *mode_name(Dlpm *m)
                                                                    : "free";
 }
 
-/* Decide stick or slip for a bit at rest (w = 0) at time t. */
-static void settle_at_rest(Dlpm *m, double t)
+static const char *contact_name(Contact c)
 {
-    double Tab = applied_torque(m, t, 0.0), Ts = friction_static_torque(&m->friction, m->wob);
+    return c == CONTACT_OFF ? "off bottom" : c == CONTACT_PARTIAL ? "partial contact" : "in contact";
+}
+
+/* Decide stick or slip for a bit at rest (w = 0) at time t. */
+static void settle_at_rest(Dlpm *m, double t, const double *y)
+{
+    BitMode mode = m->mode;
+    BitLoad L;
+    double Tab, Ts;
+    m->mode = MODE_STICK; /* the bit at rest */
+    L = bit_load(m, t, y);
+    m->mode = mode;
+    Tab = applied_torque(m, t, 0.0);
+    Ts = static_torque(m, &L);
     if (fabs(Tab) <= Ts) {
         m->mode = MODE_STICK;
     } else {
@@ -185,23 +323,33 @@ static void settle_at_rest(Dlpm *m, double t)
     }
 }
 
-static int handle_root(Dlpm *m, double t, double *y)
+static int handle_root(Dlpm *m, double t, double *y, const int *info)
 {
     BitMode before = m->mode;
     int dir_before = m->dir;
-    y[W_BIT] = 0.0; /* slipping: entered the band, the bit counts as at rest; stuck: it is at rest */
-    if (before == MODE_STICK) {
-        /* the applied torque reached the static friction: break away (a re-test
-         * here could read the root's rounding as "still stuck" and loop) */
-        m->mode = MODE_SLIP;
-        m->dir = applied_torque(m, t, 0.0) > 0 ? 1 : -1;
-    } else {
-        settle_at_rest(m, t);
+    Contact contact_before = m->contact;
+    if (m->nroots > m->kroot) m->contact = bit_rock_after_root(&m->rock, m->contact, info + m->kroot);
+    if (m->has_stick && (info[0] || info[1])) {
+        y[W_BIT] = 0.0; /* slipping: entered the band, the bit counts as at rest; stuck: it is at rest */
+        if (before == MODE_STICK) {
+            /* the applied torque reached the static friction: break away (a re-test
+             * here could read the root's rounding as "still stuck" and loop) */
+            m->mode = MODE_SLIP;
+            m->dir = applied_torque(m, t, 0.0) > 0 ? 1 : -1;
+        } else {
+            settle_at_rest(m, t, y);
+        }
     }
-    if (m->mode != before || m->dir != dir_before)
+    if (m->mode != before || m->dir != dir_before) {
+        BitLoad L = bit_load(m, t, y);
         instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s (applied torque %.6g N.m, static %.6g N.m)",
                      t, before == MODE_STICK ? "stick" : "slip", mode_name(m), applied_torque(m, t, 0.0),
-                     friction_static_torque(&m->friction, m->wob));
+                     static_torque(m, &L));
+    }
+    if (CONTACT_ENGAGEMENT(m->contact) != CONTACT_ENGAGEMENT(contact_before))
+        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s", t, contact_name(CONTACT_ENGAGEMENT(contact_before)),
+                     contact_name(CONTACT_ENGAGEMENT(m->contact)));
+    memcpy(m->y_solver, y, sizeof m->y_solver);
     if (solver_reinit(m->solver, t, y)) return 1;
     return set_root_directions(m);
 }
@@ -214,24 +362,37 @@ static void read_inputs(Dlpm *m, const Instance *inst)
     m->mud = V(inst, mud_torque);
     m->drive_torque = V(inst, drive_torque);
     friction_read(&m->friction, inst);
+    bit_rock_read(&m->rock, inst);
 }
 
 /* inputs that enter the ODEs directly force a restart at the communication point */
 static int rhs_inputs_changed(Dlpm *m, const Instance *inst)
 {
     Friction f;
+    BitRock r;
     friction_read(&f, inst);
+    bit_rock_read(&r, inst);
     return m->wob != V(inst, wob_setpoint) || m->mud != V(inst, mud_torque) ||
-           (m->torque_mode && m->drive_torque != V(inst, drive_torque)) || memcmp(&f, &m->friction, sizeof f) != 0;
+           (m->torque_mode && m->drive_torque != V(inst, drive_torque)) || memcmp(&f, &m->friction, sizeof f) != 0 ||
+           memcmp(&r, &m->rock, sizeof r) != 0;
 }
 
 static int restart_at_comm_point(Dlpm *m)
 {
     double t = m->t_comm;
     m->root_pending = 0;
-    wave_truncate_after(&m->B, t);
-    if (m->torque_mode) wave_truncate_after(&m->A, t);
-    if (m->mode == MODE_STICK) settle_at_rest(m, t);
+    wave_truncate_after(&m->tor.B, t);
+    if (m->torque_mode) wave_truncate_after(&m->tor.A, t);
+    if (m->axial) {
+        BitLoad L;
+        Contact c;
+        wave_truncate_after(&m->ax.B, t);
+        L = bit_load(m, t, m->y);
+        c = bit_rock_contact_of(&m->rock, &L, m->ax.Zb * (2 * wave_in_bit(&m->ax, t) - m->y[m->iv]) + m->rock.wob0);
+        if (L.e != 0) m->contact = c;
+    }
+    if (m->mode == MODE_STICK) settle_at_rest(m, t, m->y);
+    memcpy(m->y_solver, m->y, sizeof m->y_solver);
     if (solver_reinit(m->solver, t, m->y)) return 1;
     return set_root_directions(m);
 }
@@ -241,60 +402,81 @@ static void fill_outputs(Dlpm *m, Instance *inst, double t)
     const double *y = m->y;
     double w_top = m->torque_mode ? y[W_TOP] : m->w_drive;
     double theta_top = m->torque_mode ? y[THETA_TOP] : m->theta_top;
+    BitLoad L = bit_load(m, t, y);
+    double depth = bit_depth(m, t, y);
     V(inst, bit_speed) = y[W_BIT];
     V(inst, bit_angle) = y[THETA_BIT];
     V(inst, surface_speed) = w_top;
-    V(inst, surface_torque) = m->Zp * (w_top - 2 * wave_in_top(m, t));
+    V(inst, surface_torque) = m->tor.Zp * (w_top - 2 * wave_in_top(&m->tor, t));
     V(inst, twist) = theta_top - y[THETA_BIT];
-    V(inst, wob) = m->wob;
-    V(inst, tob) = friction_torque(m, t, y[W_BIT]);
+    V(inst, wob) = L.wob;
+    V(inst, tob) = friction_torque(m, t, y[W_BIT], &L);
     V(inst, stuck) = m->mode == MODE_STICK;
+    V(inst, bit_depth) = depth;
+    V(inst, rop) = m->axial ? y[m->iv] : m->hook_speed;
+    V(inst, hook_load) = m->weight - m->rock.wob0 -
+                         (m->axial ? m->ax.Zp * (m->hook_speed - 2 * wave_in_top(&m->ax, t)) : 0.0);
+    V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF ? 0.0 : L.e)
+                                                           : depth - delay_at(&m->surface, y[THETA_BIT] - 2 * PI);
+    V(inst, bit_bounce) = m->axial && CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF;
 }
 
 static int dlpm_step(Instance *inst, void *model, double t_end)
 {
     Dlpm *m = (Dlpm *)model;
     double t = m->t_comm, y[MAX_STATES];
-    double w_new = V(inst, drive_speed);
+    double w_new = V(inst, drive_speed), v_new = V(inst, hook_speed);
     double chunk = m->delay_min - 4 * m->dt;
-    double top_to_bit = m->tau_p + (m->has_collar ? m->tau_c : 0.0);
 
-    if (inst->inputs_changed && rhs_inputs_changed(m, inst)) {
+    if (inst->inputs_changed && (rhs_inputs_changed(m, inst) || (m->axial && v_new != m->hook_speed))) {
+        /* what the solver computed past t_comm assumed the old inputs */
+        if (record_depth(m, t)) return 1;
         read_inputs(m, inst);
         if (restart_at_comm_point(m)) return 1;
+    } else if (record_depth(m, fmin(solver_time(m->solver), t_end))) {
+        return 1;
     }
     if (!m->torque_mode && w_new != m->w_drive) {
         /* a step in the held top speed: an exact jump in the wave leaving the top */
-        double b = wave_in_top(m, t);
-        if (wave_push_jump(&m->A, t, m->w_drive - b, w_new - b)) return 1;
+        double b = wave_in_top(&m->tor, t);
+        if (wave_push_jump(&m->tor.A, t, m->w_drive - b, w_new - b)) return 1;
         m->w_drive = w_new;
+    }
+    if (v_new != m->hook_speed) {
+        /* the rock frame and the top of the axial line move on at the new speed */
+        m->z_hook0 = hook_depth(m, t);
+        m->t_hook = t;
+        if (m->axial) {
+            double b = wave_in_top(&m->ax, t);
+            if (wave_push_jump(&m->ax.A, t, m->hook_speed - b, v_new - b)) return 1;
+        }
+        m->hook_speed = v_new;
     }
     while (t < t_end) {
         double t_next = fmin(t_end, t + chunk);
-        if (!m->torque_mode) {
-            if (record_top(m, t_next)) return 1;
-            /* never integrate where the wave arriving from the top is not yet known */
-            if (solver_set_stop_time(m->solver, wave_last_time(&m->A) - 2 * m->dt + top_to_bit)) return 1;
-        }
+        if (record_top(m, t_next)) return 1;
         for (;;) {
             double t_reached;
             int root;
             if (m->root_pending) {
                 if (m->t_root > t_next) break;
                 m->root_pending = 0;
-                if (handle_root(m, m->t_root, m->y_root)) return 1;
+                if (record_depth(m, m->t_root) || handle_root(m, m->t_root, m->y_root, m->root_info)) return 1;
             }
             if (solver_time(m->solver) >= t_next) break;
+            if (set_stop_time(m)) return 1;
             if (solver_step(m->solver, t_next, &t_reached, y, &root)) {
                 instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "dlpm: the integration failed at t = %.9g s",
                              solver_time(m->solver));
                 return 1;
             }
-            if (record_from_solver(m, t_reached)) return 1;
+            memcpy(m->y_solver, y, sizeof y);
+            if (record_from_solver(m, t_reached) || record_depth(m, fmin(t_reached, t_end))) return 1;
             if (root) {
                 m->root_pending = 1;
                 m->t_root = t_reached;
                 memcpy(m->y_root, y, sizeof y);
+                if (solver_root_info(m->solver, m->root_info)) return 1;
             }
         }
         t = t_next;
@@ -310,62 +492,79 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
 
 /* wave values over a window ending at the communication point: the newest samples
  * may lie a little before t, so the exact end values close the window */
-static double integral_of_squares(Dlpm *m, double t0, double t1, double (*f)(Dlpm *, double))
+static double integral_of_squares(Dlpm *m, Line *l, double t0, double t1, double (*f)(Dlpm *, Line *, double))
 {
     int n = (int)ceil((t1 - t0) / m->dt), i;
     double h, sum;
     if (n < 2) n = 2;
     h = (t1 - t0) / n;
-    sum = 0.5 * (pow(f(m, t0), 2) + pow(f(m, t1), 2));
-    for (i = 1; i < n; i++) sum += pow(f(m, t0 + i * h), 2);
+    sum = 0.5 * (pow(f(m, l, t0), 2) + pow(f(m, l, t1), 2));
+    for (i = 1; i < n; i++) sum += pow(f(m, l, t0 + i * h), 2);
     return sum * h;
 }
 
-static double edge_A(Dlpm *m, double s)
+static double top_speed(Dlpm *m, Line *l)
 {
-    double last = wave_last_time(&m->A);
-    if (s <= last) return wave_at(&m->A, s);
+    if (l == &m->ax) return m->hook_speed;
+    return m->torque_mode ? m->y[W_TOP] : m->w_drive;
+}
+
+static double bit_speed_of(Dlpm *m, Line *l) { return l == &m->ax ? m->y[m->iv] : m->y[W_BIT]; }
+
+static double edge_A(Dlpm *m, Line *l, double s)
+{
+    double last = wave_last_time(&l->A);
+    if (s <= last) return wave_at(&l->A, s);
     {
-        double w_top = m->torque_mode ? m->y[W_TOP] : m->w_drive;
-        double at_t = w_top - wave_in_top(m, m->t_comm);
-        double v_last = wave_at(&m->A, last);
+        double at_t = top_speed(m, l) - wave_in_top(l, m->t_comm);
+        double v_last = wave_at(&l->A, last);
         return v_last + (at_t - v_last) * (s - last) / (m->t_comm - last);
     }
 }
 
-static double edge_B(Dlpm *m, double s)
+static double edge_B(Dlpm *m, Line *l, double s)
 {
-    double last = wave_last_time(&m->B);
-    if (s <= last) return wave_at(&m->B, s);
+    double last = wave_last_time(&l->B);
+    if (s <= last) return wave_at(&l->B, s);
     {
-        double at_t = m->y[W_BIT] - wave_in_bit(m, m->t_comm);
-        double v_last = wave_at(&m->B, last);
+        double at_t = bit_speed_of(m, l) - wave_in_bit(l, m->t_comm);
+        double v_last = wave_at(&l->B, last);
         return v_last + (at_t - v_last) * (s - last) / (m->t_comm - last);
     }
 }
 
-static double pipe_up(Dlpm *m, double s)
+static double pipe_up(Dlpm *m, Line *l, double s)
 {
-    if (!m->has_collar) return edge_B(m, s);
-    return m->Rp * edge_A(m, s - m->tau_p) + m->Tcp * edge_B(m, s - m->tau_c);
+    if (!l->has_collar) return edge_B(m, l, s);
+    return l->Rp * edge_A(m, l, s - l->tau_p) + l->Tcp * edge_B(m, l, s - l->tau_c);
 }
 
-static double collar_down(Dlpm *m, double s)
+static double collar_down(Dlpm *m, Line *l, double s)
 {
-    return m->Tpc * edge_A(m, s - m->tau_p) + m->Rc * edge_B(m, s - m->tau_c);
+    return l->Tpc * edge_A(m, l, s - l->tau_p) + l->Rc * edge_B(m, l, s - l->tau_c);
 }
 
 /* A section of impedance Z stores Z * integral(a^2 + b^2) over the waves in flight
  * (rho J (a^2 + b^2) per metre, one metre of line = 1/c seconds of wave). */
-static double stored_energy(Dlpm *m)
+static double line_energy(Dlpm *m, Line *l)
 {
     double t = m->t_comm, e;
-    e = m->Zp * (integral_of_squares(m, t - m->tau_p, t, edge_A) + integral_of_squares(m, t - m->tau_p, t, pipe_up));
-    if (m->has_collar)
-        e += m->Zc *
-             (integral_of_squares(m, t - m->tau_c, t, collar_down) + integral_of_squares(m, t - m->tau_c, t, edge_B));
+    e = l->Zp * (integral_of_squares(m, l, t - l->tau_p, t, edge_A) + integral_of_squares(m, l, t - l->tau_p, t, pipe_up));
+    if (l->has_collar)
+        e += l->Zc * (integral_of_squares(m, l, t - l->tau_c, t, collar_down) +
+                      integral_of_squares(m, l, t - l->tau_c, t, edge_B));
+    return e;
+}
+
+/* Torsion as before; the axial line's kinetic and strain energy counted from the
+ * static state, so the audit's axial input power is F1 V + W0 rop (F1 the dynamic
+ * force at the hook, W0 the nominal WOB following the bit). */
+static double stored_energy(Dlpm *m)
+{
+    double e = line_energy(m, &m->tor);
     e += 0.5 * m->Jb * m->y[W_BIT] * m->y[W_BIT];
     if (m->torque_mode) e += 0.5 * m->Jd * m->y[W_TOP] * m->y[W_TOP];
+    if (m->axial) e += line_energy(m, &m->ax) + 0.5 * m->Mb * m->y[m->iv] * m->y[m->iv];
     return e;
 }
 
@@ -379,27 +578,39 @@ static int dlpm_lazy_output(Instance *inst, void *model, unsigned int vr, double
 
 /* ---- FMU state ---------------------------------------------------------------------- */
 
-#define DLPM_STATE_VERSION 1L
+#define DLPM_STATE_VERSION 2L
 
 static int dlpm_save(Instance *inst, void *model, Writer *w)
 {
     Dlpm *m = (Dlpm *)model;
     (void)inst;
     /* restart here, as a restored copy will: both then continue identically */
-    if (restart_at_comm_point(m)) return 1;
+    if (record_depth(m, fmin(solver_time(m->solver), m->t_comm)) || restart_at_comm_point(m)) return 1;
     put_int(w, DLPM_STATE_VERSION);
     put_double(w, m->t_comm);
     put_doubles(w, m->y, MAX_STATES);
     put_double(w, m->theta_top);
     put_int(w, m->mode);
     put_int(w, m->dir);
+    put_int(w, m->contact);
     put_double(w, m->w_drive);
     put_double(w, m->wob);
     put_double(w, m->mud);
     put_double(w, m->drive_torque);
+    put_double(w, m->hook_speed);
+    put_double(w, m->t_hook);
+    put_double(w, m->z_hook0);
     put_bytes(w, &m->friction, sizeof m->friction);
-    wave_save(&m->A, w);
-    wave_save(&m->B, w);
+    put_bytes(w, &m->rock, sizeof m->rock);
+    wave_save(&m->tor.A, w);
+    wave_save(&m->tor.B, w);
+    if (m->axial) {
+        wave_save(&m->ax.A, w);
+        wave_save(&m->ax.B, w);
+    }
+    put_int(w, m->depth_k);
+    put_double(w, m->key_max);
+    delay_save(&m->surface, w);
     return w->failed;
 }
 
@@ -416,18 +627,29 @@ static int dlpm_restore(Instance *inst, void *model, Reader *r)
     m->theta_top = get_double(r);
     m->mode = (BitMode)get_int(r);
     m->dir = (int)get_int(r);
+    m->contact = (Contact)get_int(r);
     m->w_drive = get_double(r);
     m->wob = get_double(r);
     m->mud = get_double(r);
     m->drive_torque = get_double(r);
+    m->hook_speed = get_double(r);
+    m->t_hook = get_double(r);
+    m->z_hook0 = get_double(r);
     get_bytes(r, &m->friction, sizeof m->friction);
-    if (wave_restore(&m->A, r) || wave_restore(&m->B, r) || r->failed) return 1;
+    get_bytes(r, &m->rock, sizeof m->rock);
+    if (wave_restore(&m->tor.A, r) || wave_restore(&m->tor.B, r) || r->failed) return 1;
+    if (m->axial && (wave_restore(&m->ax.A, r) || wave_restore(&m->ax.B, r) || r->failed)) return 1;
+    m->depth_k = get_int(r);
+    m->key_max = get_double(r);
+    if (delay_restore(&m->surface, r) || r->failed) return 1;
     return restart_at_comm_point(m);
 }
 
 /* ---- set-up ----------------------------------------------------------------------- */
 
 static double polar_moment(double od, double id) { return PI / 32.0 * (pow(od, 4) - pow(id, 4)); }
+
+static double area(double od, double id) { return PI / 4.0 * (od * od - id * id); }
 
 static int require(Instance *inst, int ok, const char *fmt, ...)
 #ifdef __GNUC__
@@ -448,10 +670,13 @@ static int require(Instance *inst, int ok, const char *fmt, ...)
     return 1;
 }
 
+/* shortest delay the waves of a line are read back over */
+static double shortest_delay(double tp, double tc) { return tc > 0 ? fmin(2 * tc, fmin(2 * tp, tp + tc)) : tp; }
+
 static int dlpm_validate(Instance *inst)
 {
-    int bad = 0;
-    double rho = V(inst, density), G = V(inst, shear_modulus), delay_min;
+    int bad = 0, axial = V(inst, bit_rock_law) != BitRockLaw_imposed_wob;
+    double rho = V(inst, density), G = V(inst, shear_modulus), E = V(inst, youngs_modulus), delay_min;
     bad |= require(inst, V(inst, pipe_length) > 0, "pipe_length = %g m: must be > 0", V(inst, pipe_length));
     bad |= require(inst, V(inst, pipe_od) > 0, "pipe_od = %g m: must be > 0", V(inst, pipe_od));
     bad |= require(inst, V(inst, pipe_id) < V(inst, pipe_od), "pipe_id = %g m: must be smaller than pipe_od = %g m",
@@ -463,8 +688,7 @@ static int dlpm_validate(Instance *inst)
     }
     bad |= require(inst, rho > 0, "density = %g kg/m3: must be > 0", rho);
     bad |= require(inst, G > 0, "shear_modulus = %g Pa: must be > 0", G);
-    bad |= require(inst, V(inst, youngs_modulus) > 0, "youngs_modulus = %g Pa: must be > 0",
-                   V(inst, youngs_modulus));
+    bad |= require(inst, E > 0, "youngs_modulus = %g Pa: must be > 0", E);
     bad |= require(inst, V(inst, bha_inertia) > 0, "bha_inertia = %g kg.m2: must be > 0", V(inst, bha_inertia));
     if (V(inst, drive_mode) == DriveMode_torque)
         bad |= require(inst, V(inst, drive_inertia) > 0, "drive_inertia = %g kg.m2: must be > 0 in torque mode",
@@ -474,10 +698,12 @@ static int dlpm_validate(Instance *inst)
     if (V(inst, friction_law) == FrictionLaw_karnopp_stribeck)
         bad |= require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0",
                        V(inst, karnopp_band));
+    bad |= bit_rock_validate(inst);
     if (bad) return 1;
     {
-        double slowness = sqrt(rho / G), tp = V(inst, pipe_length) * slowness, tc = V(inst, collar_length) * slowness;
-        delay_min = tc > 0 ? fmin(2 * tc, fmin(2 * tp, tp + tc)) : tp;
+        double ts = sqrt(rho / G), ta = sqrt(rho / E);
+        delay_min = shortest_delay(V(inst, pipe_length) * ts, V(inst, collar_length) * ts);
+        if (axial) delay_min = fmin(delay_min, shortest_delay(V(inst, pipe_length) * ta, V(inst, collar_length) * ta));
     }
     return require(inst, V(inst, wave_sample_time) <= delay_min / 8,
                    "wave_sample_time = %g s: must be at most 1/8 of the shortest wave delay (%g s)",
@@ -489,103 +715,184 @@ static void dlpm_free(void *model)
     Dlpm *m = (Dlpm *)model;
     if (!m) return;
     solver_free(m->solver);
-    wave_free(&m->A);
-    wave_free(&m->B);
+    wave_free(&m->tor.A);
+    wave_free(&m->tor.B);
+    wave_free(&m->ax.A);
+    wave_free(&m->ax.B);
+    delay_free(&m->surface);
     free(m);
 }
 
 static void compute_frequencies(Dlpm *m, Instance *inst)
 {
     LineSection torsion[2], axial[2];
-    double omega[5] = {0, 0, 0, 0, 0}, rho = V(inst, density), E = V(inst, youngs_modulus);
-    int i, ns = m->has_collar ? 2 : 1;
-    double area_p = PI / 4 * (pow(V(inst, pipe_od), 2) - pow(V(inst, pipe_id), 2));
-    double area_c = PI / 4 * (pow(V(inst, collar_od), 2) - pow(V(inst, collar_id), 2));
-    torsion[0].delay = m->tau_p, torsion[0].impedance = m->Zp;
-    torsion[1].delay = m->tau_c, torsion[1].impedance = m->Zc;
+    double omega[5] = {0, 0, 0, 0, 0};
+    int i, ns = m->tor.has_collar ? 2 : 1;
+    torsion[0].delay = m->tor.tau_p, torsion[0].impedance = m->tor.Zp;
+    torsion[1].delay = m->tor.tau_c, torsion[1].impedance = m->tor.Zc;
     line_frequencies(torsion, ns, m->Jb, omega, 5);
     for (i = 0; i < 5; i++) inst->values[VR_torsional_frequency_1 + i] = omega[i];
-    axial[0].delay = V(inst, pipe_length) * sqrt(rho / E), axial[0].impedance = area_p * sqrt(E * rho);
-    axial[1].delay = V(inst, collar_length) * sqrt(rho / E), axial[1].impedance = area_c * sqrt(E * rho);
+    axial[0].delay = m->ax.tau_p, axial[0].impedance = m->ax.Zp;
+    axial[1].delay = m->ax.tau_c, axial[1].impedance = m->ax.Zc;
     memset(omega, 0, sizeof omega);
-    line_frequencies(axial, ns, 0.0, omega, 5);
+    /* the axial laws carry the BHA's axial mass at the bottom; imposed_wob none */
+    line_frequencies(axial, ns, m->axial ? m->Mb : 0.0, omega, 5);
     for (i = 0; i < 5; i++) inst->values[VR_axial_frequency_1 + i] = omega[i];
+}
+
+/* impedances, delays and joint coefficients of a line of moduli-density "mod" */
+static void setup_line(Line *l, double Zp, double Zc, double tau_p, double tau_c, int has_collar)
+{
+    l->has_collar = has_collar;
+    l->Zp = Zp;
+    l->tau_p = tau_p;
+    l->Zb = Zp;
+    if (has_collar) {
+        l->Zc = Zc;
+        l->tau_c = tau_c;
+        l->Zb = Zc;
+        l->Rp = (Zp - Zc) / (Zp + Zc);
+        l->Tcp = 2 * Zc / (Zp + Zc);
+        l->Tpc = 2 * Zp / (Zp + Zc);
+        l->Rc = (Zc - Zp) / (Zp + Zc);
+    }
+    l->delay_min = shortest_delay(tau_p, has_collar ? tau_c : 0.0);
+}
+
+/* the law in steady drilling at engagement e, speed omega and the feed; sets the contact mode */
+static BitLoad steady_load(Dlpm *m, double e, double omega)
+{
+    BitLoad L;
+    L.e = e, L.w = omega, L.v = m->hook_speed;
+    m->contact = bit_rock_contact_of(&m->rock, &L, m->rock.wob0);
+    if (m->axial) bit_rock_load(&m->rock, m->contact, &L);
+    else L.wob = m->wob;
+    return L;
 }
 
 static int dlpm_create(Instance *inst, void **model)
 {
     Dlpm *m = (Dlpm *)calloc(1, sizeof *m);
-    double rho = V(inst, density), G = V(inst, shear_modulus), t0 = inst->time;
-    double Jp, Jc, keep, a0 = 0, b0 = 0, torque = 0, omega = V(inst, drive_speed);
+    double rho = V(inst, density), G = V(inst, shear_modulus), E = V(inst, youngs_modulus), t0 = inst->time;
+    double Jp, Jc = 0, Ap, Ac = 0, keep, a0 = 0, b0 = 0, torque = 0, omega = V(inst, drive_speed);
+    double e0 = 0, ax_a0 = 0, ax_b0 = 0, v0 = 0;
+    BitLoad L0;
     double atol[MAX_STATES];
     SolverConfig config;
-    int i;
+    int i, has_collar = V(inst, collar_length) > 0;
     if (!m) return 1;
     *model = m;
     m->inst = inst;
     Jp = polar_moment(V(inst, pipe_od), V(inst, pipe_id));
-    m->Zp = Jp * sqrt(G * rho);
-    m->tau_p = V(inst, pipe_length) * sqrt(rho / G);
+    Ap = area(V(inst, pipe_od), V(inst, pipe_id));
     m->compliance = V(inst, pipe_length) / (G * Jp);
-    m->has_collar = V(inst, collar_length) > 0;
-    m->Zb = m->Zp;
-    if (m->has_collar) {
+    if (has_collar) {
         Jc = polar_moment(V(inst, collar_od), V(inst, collar_id));
-        m->Zc = Jc * sqrt(G * rho);
-        m->tau_c = V(inst, collar_length) * sqrt(rho / G);
+        Ac = area(V(inst, collar_od), V(inst, collar_id));
         m->compliance += V(inst, collar_length) / (G * Jc);
-        m->Zb = m->Zc;
-        m->Rp = (m->Zp - m->Zc) / (m->Zp + m->Zc);
-        m->Tcp = 2 * m->Zc / (m->Zp + m->Zc);
-        m->Tpc = 2 * m->Zp / (m->Zp + m->Zc);
-        m->Rc = (m->Zc - m->Zp) / (m->Zp + m->Zc);
-        m->delay_min = fmin(2 * m->tau_c, fmin(2 * m->tau_p, m->tau_p + m->tau_c));
-    } else {
-        m->delay_min = m->tau_p;
     }
+    setup_line(&m->tor, Jp * sqrt(G * rho), Jc * sqrt(G * rho), V(inst, pipe_length) * sqrt(rho / G),
+               V(inst, collar_length) * sqrt(rho / G), has_collar);
+    setup_line(&m->ax, Ap * sqrt(E * rho), Ac * sqrt(E * rho), V(inst, pipe_length) * sqrt(rho / E),
+               V(inst, collar_length) * sqrt(rho / E), has_collar);
     m->dt = V(inst, wave_sample_time);
     m->torque_mode = V(inst, drive_mode) == DriveMode_torque;
     m->Jb = V(inst, bha_inertia);
     m->Cb = V(inst, bha_damping);
     m->Jd = V(inst, drive_inertia);
     m->Cd = V(inst, drive_damping);
+    m->Mb = V(inst, axial_mass);
+    m->Cab = V(inst, axial_damping);
+    m->weight = GRAVITY * (rho * (Ap * V(inst, pipe_length) + Ac * V(inst, collar_length)) + m->Mb);
     read_inputs(m, inst);
+    m->axial = bit_rock_axial(&m->rock);
+    m->delay_min = m->axial ? fmin(m->tor.delay_min, m->ax.delay_min) : m->tor.delay_min;
+    m->has_stick = bit_rock_has_stick(&m->rock, &m->friction);
+    m->kroot = m->has_stick ? 2 : 0;
+    m->nroots = m->kroot + bit_rock_nroots(&m->rock);
     m->n = m->torque_mode ? 4 : 2;
-    m->t_comm = t0;
+    m->iu = m->iv = -1;
+    if (m->axial) {
+        m->iu = m->n++;
+        m->iv = m->n++;
+    }
+    m->t_comm = m->t_hook = m->t0 = t0;
+    m->hook_speed = V(inst, hook_speed);
+    m->depth_k = 1;
     m->mode = MODE_FREE;
+    m->contact = m->axial ? CONTACT_OFF : CONTACT_FULL;
 
     /* initial state: rest, or steady rotation at the start value of drive_speed */
     if (V(inst, initial_state) == InitialState_steady) {
         m->dir = omega >= 0 ? 1 : -1;
-        if (friction_has_stick(&m->friction) && fabs(omega) < m->friction.band) {
+        if (m->rock.law == BitRockLaw_formation_contact) e0 = m->rock.wob0 / m->rock.kf;
+        if (m->rock.law == BitRockLaw_rgd && omega > 0) e0 = rgd_steady_depth(omega, m->hook_speed);
+        L0 = steady_load(m, e0, omega);
+        if (m->axial) v0 = m->hook_speed;
+        if (m->has_stick && fabs(omega) < m->friction.band) {
             omega = 0;
             torque = m->mud;
         } else {
-            m->mode = friction_has_stick(&m->friction) ? MODE_SLIP : MODE_FREE;
-            torque = m->mode == MODE_SLIP ? m->dir * friction_slip_torque(&m->friction, m->wob, fabs(omega))
-                                          : friction_smooth_torque(&m->friction, m->wob, omega);
+            m->mode = m->has_stick ? MODE_SLIP : MODE_FREE;
+            torque = m->mode == MODE_SLIP ? m->dir * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, &L0,
+                                                                          fabs(omega))
+                                          : bit_rock_smooth_torque(&m->rock, &m->friction, &L0, omega);
             torque += m->Cb * omega + m->mud;
         }
-        a0 = 0.5 * (omega + torque / m->Zp);
-        b0 = 0.5 * (omega - torque / m->Zb);
+        a0 = 0.5 * (omega + torque / m->tor.Zp);
+        b0 = 0.5 * (omega - torque / m->tor.Zb);
         m->y[W_BIT] = omega;
         m->y[W_TOP] = omega;
         m->y[THETA_TOP] = torque * m->compliance;
         m->theta_top = m->y[THETA_TOP];
         m->w_drive = m->torque_mode ? 0 : omega;
+        if (m->axial) {
+            /* the line moves down at the feed carrying the extra load the bit needs */
+            double F = L0.wob - m->rock.wob0 + m->Cab * v0;
+            ax_a0 = 0.5 * (v0 + F / m->ax.Zp);
+            ax_b0 = 0.5 * (v0 - F / m->ax.Zb);
+        }
     } else {
         omega = 0;
         m->w_drive = 0; /* the top starts at rest; a non-zero drive_speed is a step at t0 */
     }
-    keep = 2 * (m->tau_p + m->tau_c) + 8 * m->dt;
-    if (wave_init(&m->A, t0, m->dt, keep, a0) || wave_init(&m->B, t0, m->dt, keep, b0)) return 1;
-    if (friction_has_stick(&m->friction) && m->mode == MODE_FREE) settle_at_rest(m, t0);
+    keep = 2 * (m->tor.tau_p + m->tor.tau_c) + 8 * m->dt;
+    if (wave_init(&m->tor.A, t0, m->dt, keep, a0) || wave_init(&m->tor.B, t0, m->dt, keep, b0)) return 1;
+    if (m->axial) {
+        double hook_start = v0;
+        keep = 2 * (m->ax.tau_p + m->ax.tau_c) + 8 * m->dt;
+        if (wave_init(&m->ax.A, t0, m->dt, keep, ax_a0) || wave_init(&m->ax.B, t0, m->dt, keep, ax_b0)) return 1;
+        m->y[m->iu] = 0.0;
+        m->y[m->iv] = v0;
+        if (hook_start != m->hook_speed) {
+            double b = wave_in_top(&m->ax, t0);
+            if (wave_push_jump(&m->ax.A, t0, hook_start - b, m->hook_speed - b)) return 1;
+        }
+    }
+    /* the surface cut so far: flat at rest, the steady helix when drilling */
+    if (delay_init(&m->surface, 2 * PI + 1.0)) return 1;
+    if (omega > 0) {
+        long j, count = (long)ceil((2 * PI + 2.0) / (omega * m->dt)) + 4;
+        for (j = -count; j <= 0; j++)
+            if (delay_push(&m->surface, t0 + (double)j * m->dt, (double)j * omega * m->dt,
+                           bit_depth(m, t0, m->y) + m->hook_speed * (double)j * m->dt))
+                return 1;
+    } else if (delay_push(&m->surface, t0, 0.0, bit_depth(m, t0, m->y))) {
+        return 1;
+    }
+    if (m->axial && V(inst, initial_state) != InitialState_steady) {
+        L0.e = engagement(m, t0, m->y), L0.w = 0.0, L0.v = 0.0;
+        m->contact = bit_rock_contact_of(&m->rock, &L0, m->rock.wob0);
+    }
+    if (m->has_stick && m->mode == MODE_FREE) settle_at_rest(m, t0, m->y);
+    memcpy(m->y_solver, m->y, sizeof m->y_solver);
 
     /* the importer's tolerance (fmi2SetupExperiment) can tighten ours, never loosen it */
     config.rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
     for (i = 0; i < MAX_STATES; i++) atol[i] = 1e-3 * config.rtol;
+    if (m->axial) atol[m->iu] = atol[m->iv] = 1e-6 * config.rtol;
     config.n = m->n;
-    config.nroots = friction_has_stick(&m->friction) ? 2 : 0;
+    config.nroots = m->nroots;
     config.method = SOLVER_ADAMS;
     config.upper_bandwidth = config.lower_bandwidth = 0;
     config.atol = atol;
@@ -598,8 +905,8 @@ static int dlpm_create(Instance *inst, void **model)
 
     compute_frequencies(m, inst);
     if (!m->torque_mode && V(inst, drive_speed) != m->w_drive) {
-        double b = wave_in_top(m, t0);
-        if (wave_push_jump(&m->A, t0, m->w_drive - b, V(inst, drive_speed) - b)) return 1;
+        double b = wave_in_top(&m->tor, t0);
+        if (wave_push_jump(&m->tor.A, t0, m->w_drive - b, V(inst, drive_speed) - b)) return 1;
         m->w_drive = V(inst, drive_speed);
     }
     fill_outputs(m, inst, t0);
@@ -608,8 +915,11 @@ static int dlpm_create(Instance *inst, void **model)
 
 static void dlpm_log_statistics(Instance *inst, void *model)
 {
-    (void)inst;
-    solver_log_statistics(((Dlpm *)model)->solver, "dlpm");
+    Dlpm *m = (Dlpm *)model;
+    solver_log_statistics(m->solver, "dlpm");
+    if (m->late_queries)
+        instance_log(inst, fmi2OK, LOG_SOLVER, "dlpm: %ld depth-of-cut queries reached past the recorded history",
+                     m->late_queries);
 }
 
 const ModelOps DLPM_MODEL = {

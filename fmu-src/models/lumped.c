@@ -44,7 +44,7 @@
 #define GRAVITY 9.80665
 #define MAX_DISCS 8
 #define MAX_STATES (2 * MAX_DISCS + 2)
-#define MAX_ROOTS 4
+#define MAX_ROOTS 5
 
 typedef enum { MODE_FREE, MODE_STICK, MODE_SLIP } BitMode;
 
@@ -129,7 +129,16 @@ static double engagement(Lumped *m, double t, const double *y)
     }
 }
 
-static double wob_at(Lumped *m, double e) { return bit_rock_wob(&m->rock, m->contact, e); }
+/* what the law sees at (t, y) in the present modes, WOB included */
+static BitLoad bit_load(Lumped *m, double t, const double *y)
+{
+    BitLoad L;
+    L.e = m->axial ? engagement(m, t, y) : 0.0;
+    L.w = m->mode == MODE_STICK ? 0.0 : disc_speed(m, y, bit(m));
+    L.v = bit_velocity(m, y);
+    bit_rock_load(&m->rock, m->contact, &L);
+    return L;
+}
 
 /* the force the string presses the bit mass down with */
 static double string_force(const Lumped *m, const double *y)
@@ -150,21 +159,20 @@ static double applied_torque(const Lumped *m, double t, const double *y, double 
     return T;
 }
 
-static double static_torque(Lumped *m, double e, double wob)
+static double static_torque(Lumped *m, const BitLoad *L)
 {
-    return bit_rock_static_torque(&m->rock, &m->friction, m->contact, e, wob);
+    return bit_rock_static_torque(&m->rock, &m->friction, m->contact, L);
 }
 
 /* torque on bit in the present mode */
-static double bit_torque(Lumped *m, double t, const double *y, double e, double wob)
+static double bit_torque(Lumped *m, double t, const double *y, const BitLoad *L)
 {
-    double w = m->mode == MODE_STICK ? 0.0 : disc_speed(m, y, bit(m));
     switch (m->mode) {
     case MODE_STICK: return applied_torque(m, t, y, 0.0);
-    case MODE_SLIP: return m->dir * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, e, wob, fabs(w));
+    case MODE_SLIP: return m->dir * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, L, fabs(L->w));
     case MODE_FREE: break;
     }
-    return bit_rock_smooth_torque(&m->rock, &m->friction, wob, w);
+    return bit_rock_smooth_torque(&m->rock, &m->friction, L, L->w);
 }
 
 /* ---- equations ---------------------------------------------------------------------- */
@@ -172,7 +180,8 @@ static double bit_torque(Lumped *m, double t, const double *y, double e, double 
 static int rhs(double t, const double *y, double *ydot, void *user)
 {
     Lumped *m = (Lumped *)user;
-    double th[MAX_DISCS], w[MAX_DISCS], tq[MAX_DISCS], e = 0.0, wob;
+    double th[MAX_DISCS], w[MAX_DISCS], tq[MAX_DISCS];
+    BitLoad L;
     int i, b = bit(m);
     for (i = 0; i < m->n; i++) {
         th[i] = disc_angle(m, t, y, i);
@@ -185,9 +194,8 @@ static int rhs(double t, const double *y, double *ydot, void *user)
         tq[i + 1] += s;
     }
     if (m->torque_mode) tq[0] += m->drive_torque;
-    if (m->axial) e = engagement(m, t, y);
-    wob = wob_at(m, e);
-    tq[b] -= m->mud + bit_torque(m, t, y, e, wob);
+    L = bit_load(m, t, y);
+    tq[b] -= m->mud + bit_torque(m, t, y, &L);
     for (i = 0; i < m->n; i++) {
         if (m->iw[i] < 0) continue;
         ydot[m->iw[i]] = tq[i] / m->J[i];
@@ -199,7 +207,7 @@ static int rhs(double t, const double *y, double *ydot, void *user)
     }
     if (m->axial) {
         ydot[m->iu] = y[m->iv] - m->hook_speed;
-        ydot[m->iv] = (string_force(m, y) - wob) / m->M;
+        ydot[m->iv] = (string_force(m, y) - L.wob) / m->M;
     }
     return 0;
 }
@@ -208,25 +216,24 @@ static int rhs(double t, const double *y, double *ydot, void *user)
 static int roots(double t, const double *y, double *g, void *user)
 {
     Lumped *m = (Lumped *)user;
-    double e = m->axial ? engagement(m, t, y) : 0.0;
+    BitLoad L = bit_load(m, t, y);
     if (m->has_stick) {
         if (m->mode == MODE_STICK) {
-            double Tab = applied_torque(m, t, y, 0.0), Ts = static_torque(m, e, wob_at(m, e));
+            double Tab = applied_torque(m, t, y, 0.0), Ts = static_torque(m, &L);
             g[0] = Tab - Ts;
             g[1] = -Tab - Ts;
         } else {
-            double w = disc_speed(m, y, bit(m));
-            g[0] = m->dir * w - m->friction.band;
-            g[1] = m->dir * w + m->friction.band;
+            g[0] = m->dir * L.w - m->friction.band;
+            g[1] = m->dir * L.w + m->friction.band;
         }
     }
-    if (m->nroots > m->kroot) bit_rock_roots(&m->rock, e, g + m->kroot);
+    if (m->nroots > m->kroot) bit_rock_roots(&m->rock, &L, g + m->kroot);
     return 0;
 }
 
 static int set_root_directions(Lumped *m)
 {
-    int dir[MAX_ROOTS] = {0, 0, 0, 0};
+    int dir[MAX_ROOTS] = {0, 0, 0, 0, 0};
     if (m->nroots == 0) return 0;
     if (m->has_stick) dir[0] = dir[1] = m->mode == MODE_STICK ? 1 : -1;
     bit_rock_root_directions(&m->rock, m->contact, dir + m->kroot);
@@ -294,8 +301,14 @@ static const char *contact_name(Contact c)
 
 static void settle_at_rest(Lumped *m, double t, const double *y)
 {
-    double e = m->axial ? engagement(m, t, y) : 0.0;
-    double Tab = applied_torque(m, t, y, 0.0), Ts = static_torque(m, e, wob_at(m, e));
+    BitMode mode = m->mode;
+    BitLoad L;
+    double Tab, Ts;
+    m->mode = MODE_STICK; /* the bit at rest */
+    L = bit_load(m, t, y);
+    m->mode = mode;
+    Tab = applied_torque(m, t, y, 0.0);
+    Ts = static_torque(m, &L);
     if (fabs(Tab) <= Ts) {
         m->mode = MODE_STICK;
     } else {
@@ -322,9 +335,9 @@ static int handle_root(Lumped *m, double t, double *y, const int *info)
     if (m->mode != before || m->dir != dir_before)
         instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s (applied torque %.6g N.m)", t,
                      before == MODE_STICK ? "stick" : "slip", mode_name(m), applied_torque(m, t, y, 0.0));
-    if (m->contact != contact_before)
-        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s", t, contact_name(contact_before),
-                     contact_name(m->contact));
+    if (CONTACT_ENGAGEMENT(m->contact) != CONTACT_ENGAGEMENT(contact_before))
+        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s", t, contact_name(CONTACT_ENGAGEMENT(contact_before)),
+                     contact_name(CONTACT_ENGAGEMENT(m->contact)));
     memcpy(m->y_solver, y, sizeof m->y_solver);
     m->dense_valid = 0;
     if (solver_reinit(m->solver, t, y)) return 1;
@@ -356,9 +369,9 @@ static int restart_at_comm_point(Lumped *m)
     double t = m->t_comm;
     m->root_pending = 0;
     if (m->axial) {
-        double e = engagement(m, t, m->y);
-        Contact c = bit_rock_contact_of(&m->rock, e, string_force(m, m->y));
-        if (e != 0) m->contact = c;
+        BitLoad L = bit_load(m, t, m->y);
+        Contact c = bit_rock_contact_of(&m->rock, &L, string_force(m, m->y));
+        if (L.e != 0) m->contact = c;
     }
     if (m->mode == MODE_STICK) settle_at_rest(m, t, m->y);
     memcpy(m->y_solver, m->y, sizeof m->y_solver);
@@ -387,8 +400,8 @@ static void fill_outputs(Lumped *m, Instance *inst, double t)
 {
     const double *y = m->y;
     int b = bit(m);
-    double e = m->axial ? engagement(m, t, y) : 0.0, wob = wob_at(m, e), depth = bit_depth(m, t, y);
-    double phi = disc_angle(m, t, y, b);
+    BitLoad L = bit_load(m, t, y);
+    double depth = bit_depth(m, t, y), phi = disc_angle(m, t, y, b);
     V(inst, bit_speed) = m->mode == MODE_STICK ? 0.0 : disc_speed(m, y, b);
     V(inst, bit_angle) = phi;
     V(inst, surface_speed) = disc_speed(m, y, 0);
@@ -396,15 +409,15 @@ static void fill_outputs(Lumped *m, Instance *inst, double t)
                                              m->c[0] * (disc_speed(m, y, 0) - disc_speed(m, y, 1))
                                        : m->drive_torque;
     V(inst, twist) = disc_angle(m, t, y, 0) - phi;
-    V(inst, wob) = wob;
-    V(inst, tob) = bit_torque(m, t, y, e, wob);
+    V(inst, wob) = L.wob;
+    V(inst, tob) = bit_torque(m, t, y, &L);
     V(inst, stuck) = m->mode == MODE_STICK;
     V(inst, bit_depth) = depth;
     V(inst, rop) = bit_velocity(m, y);
     V(inst, hook_load) = m->M * GRAVITY - (m->axial ? string_force(m, y) : m->rock.wob0);
-    V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (m->contact == CONTACT_OFF ? 0.0 : e)
+    V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF ? 0.0 : L.e)
                                                            : depth - delay_at(&m->surface, phi - 2 * PI);
-    V(inst, bit_bounce) = m->axial && m->contact == CONTACT_OFF;
+    V(inst, bit_bounce) = m->axial && CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF;
 }
 
 static int lumped_step(Instance *inst, void *model, double t_end)
@@ -659,12 +672,12 @@ static void lumped_free(void *model)
     free(m);
 }
 
-/* torque the bit takes while drilling steadily at omega (engagement e, WOB wob) */
-static double steady_bit_torque(Lumped *m, double omega, double e, double wob)
+/* torque the bit takes while drilling steadily at omega */
+static double steady_bit_torque(Lumped *m, double omega, const BitLoad *L)
 {
     if (bit_rock_has_stick(&m->rock, &m->friction))
-        return (omega >= 0 ? 1 : -1) * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, e, wob, fabs(omega));
-    return bit_rock_smooth_torque(&m->rock, &m->friction, wob, omega);
+        return (omega >= 0 ? 1 : -1) * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, L, fabs(omega));
+    return bit_rock_smooth_torque(&m->rock, &m->friction, L, omega);
 }
 
 /* initial_state = steady: everything turns at omega, the springs carry the
@@ -675,10 +688,12 @@ static int steady_start(Lumped *m, Instance *inst, double omega)
     int i, b = bit(m);
     double e = 0.0, wob = m->rock.wob0, v_bit = m->hook_speed, u = 0.0, torque, angle = 0.0;
     double span = m->surface.span, dphi;
+    BitLoad L;
     m->dir = omega >= 0 ? 1 : -1;
     if (m->rock.law == BitRockLaw_formation_contact) {
         e = m->rock.wob0 / m->rock.kf;
-        m->contact = bit_rock_contact_of(&m->rock, e, m->rock.wob0);
+        L.e = e, L.w = omega, L.v = v_bit;
+        m->contact = bit_rock_contact_of(&m->rock, &L, m->rock.wob0);
     } else if (m->rock.law == BitRockLaw_rgd && omega > 0) {
         const BitRock *r = &m->rock;
         double full = r->sigma * r->a * r->wear, cut = r->zeta * r->eps * r->a;
@@ -690,8 +705,9 @@ static int steady_start(Lumped *m, Instance *inst, double omega)
             e = load >= full + slope * r->d_contact ? (load - full) / slope : load / (slope + full / r->d_contact);
             v_bit = omega * e / (2 * PI);
         }
-        m->contact = bit_rock_contact_of(r, e, r->wob0);
-        wob = rgd_wob(r, m->contact, e);
+        L.e = e, L.w = omega, L.v = v_bit;
+        m->contact = bit_rock_contact_of(r, &L, r->wob0);
+        wob = rgd_wob(r, m->contact, e, rgd_cutting_factor(r, m->contact, omega, v_bit));
         if (m->ka > 0) u = (r->wob0 + m->ca * (m->hook_speed - v_bit) - wob) / m->ka;
     }
     if (bit_rock_has_stick(&m->rock, &m->friction) && fabs(omega) < m->friction.band) {
@@ -700,7 +716,8 @@ static int steady_start(Lumped *m, Instance *inst, double omega)
         torque = 0.0;
     } else {
         m->mode = bit_rock_has_stick(&m->rock, &m->friction) ? MODE_SLIP : MODE_FREE;
-        torque = steady_bit_torque(m, omega, e, wob);
+        L.e = e, L.w = omega, L.v = v_bit, L.wob = wob;
+        torque = steady_bit_torque(m, omega, &L);
     }
     /* spring i carries the bit torque, the mud torque and the ground damping below it */
     torque += m->mud + m->cg[b] * omega;
@@ -788,7 +805,11 @@ static int lumped_create(Instance *inst, void **model)
         if (steady_start(m, inst, V(inst, drive_speed))) return 1;
     } else {
         if (delay_push(&m->surface, t0, 0.0, 0.0)) return 1;
-        if (m->axial) m->contact = bit_rock_contact_of(&m->rock, engagement(m, t0, m->y), m->rock.wob0);
+        if (m->axial) {
+            BitLoad L0;
+            L0.e = engagement(m, t0, m->y), L0.w = 0.0, L0.v = 0.0;
+            m->contact = bit_rock_contact_of(&m->rock, &L0, m->rock.wob0);
+        }
     }
     if (m->has_stick && m->mode == MODE_FREE) settle_at_rest(m, t0, m->y);
     memcpy(m->y_solver, m->y, sizeof m->y_solver);
