@@ -409,7 +409,8 @@ static void fill_outputs(Dlpm *m, Instance *inst, double t)
     V(inst, surface_speed) = w_top;
     V(inst, surface_torque) = m->tor.Zp * (w_top - 2 * wave_in_top(&m->tor, t));
     V(inst, twist) = theta_top - y[THETA_BIT];
-    V(inst, wob) = L.wob;
+    /* a mode ends at a root: just before it the mode's force may be a rounding below 0 */
+    V(inst, wob) = fmax(L.wob, 0.0);
     V(inst, tob) = friction_torque(m, t, y[W_BIT], &L);
     V(inst, stuck) = m->mode == MODE_STICK;
     V(inst, bit_depth) = depth;
@@ -418,7 +419,7 @@ static void fill_outputs(Dlpm *m, Instance *inst, double t)
                          (m->axial ? m->ax.Zp * (m->hook_speed - 2 * wave_in_top(&m->ax, t)) : 0.0);
     V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF ? 0.0 : L.e)
                                                            : depth - delay_at(&m->surface, y[THETA_BIT] - 2 * PI);
-    V(inst, bit_bounce) = m->axial && CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF;
+    V(inst, bit_bounce) = m->axial && (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF || !(L.wob > 0));
 }
 
 static int dlpm_step(Instance *inst, void *model, double t_end)

@@ -409,7 +409,8 @@ static void fill_outputs(Lumped *m, Instance *inst, double t)
                                              m->c[0] * (disc_speed(m, y, 0) - disc_speed(m, y, 1))
                                        : m->drive_torque;
     V(inst, twist) = disc_angle(m, t, y, 0) - phi;
-    V(inst, wob) = L.wob;
+    /* a mode ends at a root: just before it the mode's force may be a rounding below 0 */
+    V(inst, wob) = fmax(L.wob, 0.0);
     V(inst, tob) = bit_torque(m, t, y, &L);
     V(inst, stuck) = m->mode == MODE_STICK;
     V(inst, bit_depth) = depth;
@@ -417,7 +418,7 @@ static void fill_outputs(Lumped *m, Instance *inst, double t)
     V(inst, hook_load) = m->M * GRAVITY - (m->axial ? string_force(m, y) : m->rock.wob0);
     V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF ? 0.0 : L.e)
                                                            : depth - delay_at(&m->surface, phi - 2 * PI);
-    V(inst, bit_bounce) = m->axial && CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF;
+    V(inst, bit_bounce) = m->axial && (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF || !(L.wob > 0));
 }
 
 static int lumped_step(Instance *inst, void *model, double t_end)
