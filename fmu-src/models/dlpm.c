@@ -48,6 +48,9 @@
 #define PI 3.141592653589793
 #define GRAVITY 9.80665
 #define MAX_ROOTS 5
+#ifndef MAX_ORDER
+#define MAX_ORDER 5
+#endif
 
 /* torsional states first; the axial u, v follow (indices iu, iv) */
 enum { W_BIT, THETA_BIT, W_TOP, THETA_TOP, MAX_STATES = 6 };
@@ -93,6 +96,14 @@ typedef struct {
     int root_pending;
     double t_root, y_root[MAX_STATES];
     int root_info[MAX_ROOTS];
+    /* Speed mode, bit stuck, no axial line: nothing moves, so the solution is known
+     * exactly without CVODE up to t_known; the break-away is found by scanning the
+     * arriving wave. */
+    double t_known, y_stuck[MAX_STATES];
+    /* the last dense-output evaluation, reused when a communication point falls on
+     * a wave sample time (CVodeGetDky is the costliest call per step) */
+    double dense_t, dense_y[MAX_STATES];
+    int dense_valid;
     double t_comm;
     /* depth of the bit by largest bit angle reached */
     DelayBuffer surface;
@@ -216,16 +227,44 @@ static int roots(double t, const double *y, double *g, void *user)
     return 0;
 }
 
-static int set_root_directions(Dlpm *m)
+/* Root directions and step limit of the current modes.  Stuck, the right-hand side
+ * of the bit is zero and CVODE's error control would take its longest steps; but the
+ * root function follows the arriving wave, so the steps must resolve the wave's
+ * samples, or a crossing of the static friction inside one step goes unseen. */
+static int set_mode_settings(Dlpm *m)
 {
     int dir[MAX_ROOTS] = {0, 0, 0, 0, 0};
     if (m->nroots == 0) return 0;
-    if (m->has_stick && m->mode != MODE_FREE) dir[0] = dir[1] = m->mode == MODE_STICK ? 1 : -1;
+    if (m->has_stick && m->mode != MODE_FREE) {
+        if (solver_set_max_step(m->solver, m->mode == MODE_STICK ? m->dt : m->delay_min - 4 * m->dt)) return 1;
+        dir[0] = dir[1] = m->mode == MODE_STICK ? 1 : -1;
+    }
     bit_rock_root_directions(&m->rock, m->contact, dir + m->kroot);
     return solver_set_root_directions(m->solver, dir);
 }
 
+static int exact_stick(const Dlpm *m) { return m->mode == MODE_STICK && !m->torque_mode && !m->axial; }
+
+/* how far the solution is known: CVODE's time, or the exact stick's */
+static double known_time(const Dlpm *m) { return exact_stick(m) ? m->t_known : solver_time(m->solver); }
+
 /* ---- recording the waves that leave the ends -------------------------------------- */
+
+/* CVODE's dense output at t (valid within the last step), or the exact stick's state */
+static int dense_state(Dlpm *m, double t, double *y)
+{
+    if (exact_stick(m)) {
+        memcpy(y, m->y_stuck, sizeof m->y_stuck);
+        return 0;
+    }
+    if (!(m->dense_valid && fabs(t - m->dense_t) <= 1e-12 * fmax(1.0, fabs(t)))) {
+        if (solver_state_at(m->solver, t, m->dense_y)) return 1;
+        m->dense_t = t;
+        m->dense_valid = 1;
+    }
+    memcpy(y, m->dense_y, sizeof m->dense_y);
+    return 0;
+}
 
 /* Record A and B at the grid times up to t_limit, where CVODE's dense output holds. */
 static int record_from_solver(Dlpm *m, double t_limit)
@@ -233,14 +272,24 @@ static int record_from_solver(Dlpm *m, double t_limit)
     double y[MAX_STATES];
     while (wave_next_time(&m->tor.B) <= t_limit) {
         double s = wave_next_time(&m->tor.B);
-        if (solver_state_at(m->solver, s, y)) return 1;
+        if (dense_state(m, s, y)) return 1;
         if (wave_push_next(&m->tor.B, y[W_BIT] - wave_in_bit(&m->tor, s))) return 1;
         if (m->axial && wave_push_next(&m->ax.B, y[m->iv] - wave_in_bit(&m->ax, s))) return 1;
     }
     while (m->torque_mode && wave_next_time(&m->tor.A) <= t_limit) {
         double s = wave_next_time(&m->tor.A);
-        if (solver_state_at(m->solver, s, y)) return 1;
+        if (dense_state(m, s, y)) return 1;
         if (wave_push_next(&m->tor.A, y[W_TOP] - wave_in_top(&m->tor, s))) return 1;
+    }
+    return 0;
+}
+
+/* Stuck in speed mode: the bit is at rest, so it sends back -(what arrives). */
+static int record_stuck(Dlpm *m, double t_limit)
+{
+    while (wave_next_time(&m->tor.B) <= t_limit) {
+        double s = wave_next_time(&m->tor.B);
+        if (wave_push_next(&m->tor.B, -wave_in_bit(&m->tor, s))) return 1;
     }
     return 0;
 }
@@ -267,7 +316,7 @@ static int record_depth(Dlpm *m, double t_limit)
     for (;;) {
         double s = m->t0 + (double)m->depth_k * m->dt;
         if (s > t_limit) return 0;
-        if (solver_state_at(m->solver, s, y)) return 1;
+        if (dense_state(m, s, y)) return 1;
         if (y[THETA_BIT] > m->key_max) m->key_max = y[THETA_BIT];
         if (delay_push(&m->surface, s, m->key_max, bit_depth(m, s, y))) return 1;
         m->depth_k++;
@@ -323,6 +372,55 @@ static void settle_at_rest(Dlpm *m, double t, const double *y)
     }
 }
 
+/* Stuck from t without an axial line: keep the state, leave CVODE alone until the
+ * break-away.  Otherwise restart CVODE there. */
+static int enter_mode(Dlpm *m, double t, const double *y)
+{
+    if (exact_stick(m)) {
+        m->t_known = t;
+        memcpy(m->y_stuck, y, sizeof m->y_stuck);
+        return 0;
+    }
+    m->dense_valid = 0;
+    memcpy(m->y_solver, y, sizeof m->y_solver);
+    if (solver_reinit(m->solver, t, y)) return 1;
+    return set_mode_settings(m);
+}
+
+static void log_transition(Dlpm *m, double t, const double *y, BitMode before)
+{
+    BitLoad L = bit_load(m, t, y);
+    instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s (applied torque %.6g N.m, static %.6g N.m)", t,
+                 before == MODE_STICK ? "stick" : "slip", mode_name(m), applied_torque(m, t, 0.0),
+                 static_torque(m, &L));
+}
+
+/* First time in (ta, tb] at which the applied torque on the stuck bit exceeds the
+ * static friction, or +inf (exact stick: imposed WOB).  The torque follows the
+ * interpolated wave history, so sampling at half the wave's sample spacing resolves
+ * every crossing it can make. */
+static double find_break_away(Dlpm *m, double ta, double tb)
+{
+    double Ts = friction_static_torque(&m->friction, m->wob), h = 0.5 * m->dt, s0 = ta, s1;
+    if (fabs(applied_torque(m, ta, 0.0)) > Ts) return ta;
+    for (; s0 < tb; s0 = s1) {
+        s1 = fmin(tb, s0 + h);
+        if (fabs(applied_torque(m, s1, 0.0)) > Ts) {
+            double lo = s0, hi = s1;
+            int i;
+            for (i = 0; i < 100 && hi - lo > 4e-16 * fabs(hi) + 1e-300; i++) {
+                double mid = 0.5 * (lo + hi);
+                if (fabs(applied_torque(m, mid, 0.0)) > Ts)
+                    hi = mid;
+                else
+                    lo = mid;
+            }
+            return hi;
+        }
+    }
+    return INFINITY;
+}
+
 static int handle_root(Dlpm *m, double t, double *y, const int *info)
 {
     BitMode before = m->mode;
@@ -340,18 +438,11 @@ static int handle_root(Dlpm *m, double t, double *y, const int *info)
             settle_at_rest(m, t, y);
         }
     }
-    if (m->mode != before || m->dir != dir_before) {
-        BitLoad L = bit_load(m, t, y);
-        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s (applied torque %.6g N.m, static %.6g N.m)",
-                     t, before == MODE_STICK ? "stick" : "slip", mode_name(m), applied_torque(m, t, 0.0),
-                     static_torque(m, &L));
-    }
+    if (m->mode != before || m->dir != dir_before) log_transition(m, t, y, before);
     if (CONTACT_ENGAGEMENT(m->contact) != CONTACT_ENGAGEMENT(contact_before))
-        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s", t, contact_name(CONTACT_ENGAGEMENT(contact_before)),
-                     contact_name(CONTACT_ENGAGEMENT(m->contact)));
-    memcpy(m->y_solver, y, sizeof m->y_solver);
-    if (solver_reinit(m->solver, t, y)) return 1;
-    return set_root_directions(m);
+        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s", t,
+                     contact_name(CONTACT_ENGAGEMENT(contact_before)), contact_name(CONTACT_ENGAGEMENT(m->contact)));
+    return enter_mode(m, t, y);
 }
 
 /* ---- stepping --------------------------------------------------------------------- */
@@ -392,9 +483,7 @@ static int restart_at_comm_point(Dlpm *m)
         if (L.e != 0) m->contact = c;
     }
     if (m->mode == MODE_STICK) settle_at_rest(m, t, m->y);
-    memcpy(m->y_solver, m->y, sizeof m->y_solver);
-    if (solver_reinit(m->solver, t, m->y)) return 1;
-    return set_root_directions(m);
+    return enter_mode(m, t, m->y);
 }
 
 static void fill_outputs(Dlpm *m, Instance *inst, double t)
@@ -434,7 +523,7 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
         if (record_depth(m, t)) return 1;
         read_inputs(m, inst);
         if (restart_at_comm_point(m)) return 1;
-    } else if (record_depth(m, fmin(solver_time(m->solver), t_end))) {
+    } else if (record_depth(m, fmin(known_time(m), t_end))) {
         return 1;
     }
     if (!m->torque_mode && w_new != m->w_drive) {
@@ -464,8 +553,25 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
                 m->root_pending = 0;
                 if (record_depth(m, m->t_root) || handle_root(m, m->t_root, m->y_root, m->root_info)) return 1;
             }
+            if (exact_stick(m)) {
+                double t_break, t_to;
+                if (m->t_known >= t_next) break;
+                t_break = find_break_away(m, m->t_known, t_next);
+                t_to = fmin(t_break, t_next);
+                if (record_stuck(m, t_to)) return 1;
+                m->t_known = t_to;
+                if (record_depth(m, fmin(t_to, t_end))) return 1;
+                if (t_break <= t_next) {
+                    m->mode = MODE_SLIP;
+                    m->dir = applied_torque(m, t_break, 0.0) > 0 ? 1 : -1;
+                    log_transition(m, t_break, m->y_stuck, MODE_STICK);
+                    if (enter_mode(m, t_break, m->y_stuck)) return 1;
+                }
+                continue;
+            }
             if (solver_time(m->solver) >= t_next) break;
             if (set_stop_time(m)) return 1;
+            m->dense_valid = 0;
             if (solver_step(m->solver, t_next, &t_reached, y, &root)) {
                 instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "dlpm: the integration failed at t = %.9g s",
                              solver_time(m->solver));
@@ -482,7 +588,7 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
         }
         t = t_next;
     }
-    if (solver_state_at(m->solver, t_end, m->y)) return 1;
+    if (dense_state(m, t_end, m->y)) return 1;
     if (!m->torque_mode) m->theta_top += m->w_drive * (t_end - m->t_comm);
     m->t_comm = t_end;
     fill_outputs(m, inst, t_end);
@@ -586,7 +692,7 @@ static int dlpm_save(Instance *inst, void *model, Writer *w)
     Dlpm *m = (Dlpm *)model;
     (void)inst;
     /* restart here, as a restored copy will: both then continue identically */
-    if (record_depth(m, fmin(solver_time(m->solver), m->t_comm)) || restart_at_comm_point(m)) return 1;
+    if (record_depth(m, fmin(known_time(m), m->t_comm)) || restart_at_comm_point(m)) return 1;
     put_int(w, DLPM_STATE_VERSION);
     put_double(w, m->t_comm);
     put_doubles(w, m->y, MAX_STATES);
@@ -779,7 +885,7 @@ static int dlpm_create(Instance *inst, void **model)
     double e0 = 0, ax_a0 = 0, ax_b0 = 0, v0 = 0;
     BitLoad L0;
     double atol[MAX_STATES];
-    SolverConfig config;
+    SolverConfig config = {0}; /* fields added later stay zero (their defaults) */
     int i, has_collar = V(inst, collar_length) > 0;
     if (!m) return 1;
     *model = m;
@@ -887,6 +993,8 @@ static int dlpm_create(Instance *inst, void **model)
     }
     if (m->has_stick && m->mode == MODE_FREE) settle_at_rest(m, t0, m->y);
     memcpy(m->y_solver, m->y, sizeof m->y_solver);
+    m->t_known = t0;
+    memcpy(m->y_stuck, m->y, sizeof m->y);
 
     /* the importer's tolerance (fmi2SetupExperiment) can tighten ours, never loosen it */
     config.rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
@@ -898,11 +1006,12 @@ static int dlpm_create(Instance *inst, void **model)
     config.upper_bandwidth = config.lower_bandwidth = 0;
     config.atol = atol;
     config.max_step = m->delay_min - 4 * m->dt;
+    config.max_order = MAX_ORDER;
     config.rhs = rhs;
     config.roots = roots;
     config.user = m;
     m->solver = solver_create(inst, &config, t0, m->y);
-    if (!m->solver || set_root_directions(m)) return 1;
+    if (!m->solver || set_mode_settings(m)) return 1;
 
     compute_frequencies(m, inst);
     if (!m->torque_mode && V(inst, drive_speed) != m->w_drive) {
