@@ -61,6 +61,7 @@ check-memory: fmu
 bench: fmu
 	$(PY) bench/run_bench.py
 	$(PY) bench/run_sweep_bench.py
+	$(PY) bench/run_axial_bench.py
 
 clean:
 	rm -rf $(BUILD) dist out

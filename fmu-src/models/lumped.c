@@ -825,6 +825,7 @@ static int lumped_create(Instance *inst, void **model)
     config.rtol = rtol;
     config.atol = atol;
     config.max_step = 0.0;
+    config.max_order = 5; /* as the DLPM: cheaper steps, a larger stability region */
     config.rhs = rhs;
     config.roots = roots;
     config.user = m;

@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Speed of the axial-torsional configurations (issue 'Coupled axial-torsional
+dynamics'): the lumped 3-DOF model and the axial-torsional DLPM, 100 s at 1 ms
+communication steps in the C driver (bench/fmu_driver.c, built by run_bench.py's
+build_driver), repeated interleaved, medians reported.
+
+Targets: lumped 3-DOF >= 5000x real time, axial-torsional DLPM >= 1000x.
+
+Writes _build/bench/axial_results.md and _build/bench/axial_results.json.
+Exit codes: 0 measured (targets met or not), 1 a target missed and --strict,
+2 missing inputs or a failed run.
+"""
+
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+BUILD = ROOT / "_build" / "bench"
+sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(ROOT / "tests"))
+
+from run_bench import BenchError, build_driver  # noqa: E402
+from lumped_cases import FEED, THREE_DOF  # noqa: E402
+
+RPM = math.pi / 30
+TARGETS = {"lumped": 5000.0, "dlpm": 1000.0}
+
+
+def axial_cases():
+    """(name, target key, FMU start values) of the benchmarked configurations."""
+    formation = dict(model="dlpm", bit_rock_law="formation_contact", hook_speed=FEED, formation_stiffness=50e6,
+                     rock_profile_amplitude=1e-3, axial_damping=20000.0)
+    ad = dict(model="dlpm", bit_rock_law="rgd", pipe_od=0.127, pipe_id=0.108, youngs_modulus=200e9,
+              shear_modulus=77e9, density=8000.0, bit_radius=0.108, hook_speed=FEED, wob_setpoint=0.0,
+              bha_damping=300.0, bha_inertia=100.0, axial_damping=0.0)
+    return [
+        ("lumped 3-DOF, formation contact, 5 rad/s (stick-slip)", "lumped", dict(THREE_DOF, drive_speed=5.0)),
+        ("lumped 3-DOF, formation contact, 20 rad/s (bit bounce)", "lumped", dict(THREE_DOF, drive_speed=20.0)),
+        ("lumped 3-DOF torsion only (imposed_wob), 5 rad/s", "lumped",
+         dict(THREE_DOF, drive_speed=5.0, bit_rock_law="imposed_wob")),
+        ("dlpm axial-torsional, formation contact, 60 RPM", "dlpm", dict(formation, drive_speed=60 * RPM)),
+        ("dlpm axial-torsional, rgd (AD case), 180 RPM steady", "dlpm",
+         dict(ad, drive_speed=180 * RPM, initial_state="steady")),
+        ("dlpm axial-torsional, rgd (AD case), 30 RPM (stick-slip)", "dlpm", dict(ad, drive_speed=30 * RPM)),
+        ("dlpm torsional only (string B defaults), for comparison", "dlpm", dict()),
+    ]
+
+
+def driver_args(var, enums, params):
+    out = []
+    for name, value in params.items():
+        v = var[name]
+        if v.type in ("Enumeration", "Integer"):
+            if isinstance(value, str):
+                value = enums[v.declaredType.name][value]
+            out += ["--int", f"{v.valueReference}={int(value)}"]
+        elif v.type == "Boolean":
+            out += ["--bool", f"{v.valueReference}={int(bool(value))}"]
+        else:
+            out += ["--real", f"{v.valueReference}={float(value)!r}"]
+    return out
+
+
+def run_case(exe, so, fmu_dir, var, enums, params, stop, step):
+    cmd = [str(exe), str(so), str(fmu_dir), "--stop", repr(stop), "--step", repr(step),
+           "--output", str(var["bit_speed"].valueReference)] + driver_args(var, enums, params)
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise BenchError(f"fmu_driver failed (exit {r.returncode}):\n" + " ".join(cmd) + "\n" + r.stderr[-2000:])
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--fmu-dir", type=Path, default=ROOT / "_build" / "fmu", help="unzipped FMU (default: %(default)s)")
+    p.add_argument("--stop", type=float, default=100.0, help="simulated time [s]")
+    p.add_argument("--step", type=float, default=0.001, help="communication step [s]")
+    p.add_argument("--repeat", type=int, default=3, help="interleaved repeats of each case")
+    p.add_argument("--strict", action="store_true", help="exit 1 if a target is missed")
+    args = p.parse_args()
+    so = args.fmu_dir / "binaries" / "linux64" / "Drillstring.so"
+    md_path = args.fmu_dir / "modelDescription.xml"
+    if not so.is_file() or not md_path.is_file():
+        raise BenchError(f"missing {so} or {md_path}: build the FMU first (make fmu)")
+    from fmpy import read_model_description
+    md = read_model_description(str(md_path), validate=False)
+    var = {v.name: v for v in md.modelVariables}
+    enums = {t.name: {i.name: int(i.value) for i in t.items} for t in md.typeDefinitions}
+    exe = build_driver()
+    cases = axial_cases()
+    runs = {name: [] for name, _, _ in cases}
+    load_start = os.getloadavg()
+    for i in range(args.repeat):
+        print(f"repeat {i + 1}/{args.repeat}", flush=True)
+        for name, _, params in cases:
+            runs[name].append(run_case(exe, so.resolve(), args.fmu_dir, var, enums, params, args.stop, args.step))
+    rows, missed = [], []
+    for name, key, params in cases:
+        st = runs[name]
+        rtf = statistics.median(s["realtime_factor"] for s in st)
+        row = {"case": name, "target_x": TARGETS[key], "rtf": rtf,
+               "mean_us": statistics.median(s["mean_us"] for s in st),
+               "p50_us": statistics.median(s["p50_us"] for s in st),
+               "p99_us": statistics.median(s["p99_us"] for s in st),
+               "max_us": statistics.median(s["max_us"] for s in st),
+               "met": rtf >= TARGETS[key], "params": params, "runs": st}
+        rows.append(row)
+        if not row["met"] and "comparison" not in name:
+            missed.append(name)
+    lines = ["# Axial-torsional speed (C driver, 1 ms steps)", "",
+             f"{args.stop:g} s simulated per run, median of {args.repeat} interleaved repeats; "
+             f"load average {load_start[0]:.2f} at the start, {os.getloadavg()[0]:.2f} at the end "
+             f"({os.cpu_count()} cores).", "",
+             "| case | realtime factor | target | met | mean / p50 / p99 / max step [us] |",
+             "|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['case']} | {r['rtf']:.0f}x | >= {r['target_x']:.0f}x | "
+                     f"{'yes' if r['met'] else 'no'} | {r['mean_us']:.2f} / {r['p50_us']:.2f} / "
+                     f"{r['p99_us']:.2f} / {r['max_us']:.0f} |")
+    text = "\n".join(lines) + "\n"
+    BUILD.mkdir(parents=True, exist_ok=True)
+    (BUILD / "axial_results.md").write_text(text)
+    (BUILD / "axial_results.json").write_text(json.dumps({"rows": rows, "load_start": load_start,
+                                                          "load_end": os.getloadavg()}, indent=2) + "\n")
+    print(text)
+    print(f"written: {BUILD / 'axial_results.md'}, {BUILD / 'axial_results.json'}")
+    return 1 if (args.strict and missed) else 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except BenchError as e:
+        print(f"run_axial_bench: {e}", file=sys.stderr)
+        sys.exit(2)
