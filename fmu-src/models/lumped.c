@@ -817,7 +817,7 @@ static int lumped_create(Instance *inst, void **model)
 
     rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
     for (i = 0; i < MAX_STATES; i++) atol[i] = 1e-3 * rtol;
-    if (m->axial) atol[m->iu] = atol[m->iv] = 1e-6 * rtol;
+    if (m->axial) atol[m->iu] = atol[m->iv] = 1e-4 * rtol; /* m, m/s: 0.1 nm at rtol 1e-6 */
     config.n = m->nstates;
     config.nroots = m->nroots;
     config.method = SOLVER_ADAMS;
