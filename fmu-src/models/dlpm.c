@@ -266,8 +266,17 @@ static int dense_state(Dlpm *m, double t, double *y)
     return 0;
 }
 
-/* Record A and B at the grid times up to t_limit, where CVODE's dense output holds. */
-static int record_from_solver(Dlpm *m, double t_limit)
+static int push_depth(Dlpm *m, double s, const double *y)
+{
+    if (y[THETA_BIT] > m->key_max) m->key_max = y[THETA_BIT];
+    if (delay_push(&m->surface, s, m->key_max, bit_depth(m, s, y))) return 1;
+    m->depth_k++;
+    return 0;
+}
+
+/* Record A and B at the grid times up to t_limit, where CVODE's dense output holds,
+ * and the depth (same grid) up to depth_limit <= the communication point. */
+static int record_from_solver(Dlpm *m, double t_limit, double depth_limit)
 {
     double y[MAX_STATES];
     while (wave_next_time(&m->tor.B) <= t_limit) {
@@ -275,6 +284,7 @@ static int record_from_solver(Dlpm *m, double t_limit)
         if (dense_state(m, s, y)) return 1;
         if (wave_push_next(&m->tor.B, y[W_BIT] - wave_in_bit(&m->tor, s))) return 1;
         if (m->axial && wave_push_next(&m->ax.B, y[m->iv] - wave_in_bit(&m->ax, s))) return 1;
+        if (s <= depth_limit && s == m->t0 + (double)m->depth_k * m->dt && push_depth(m, s, y)) return 1;
     }
     while (m->torque_mode && wave_next_time(&m->tor.A) <= t_limit) {
         double s = wave_next_time(&m->tor.A);
@@ -316,10 +326,7 @@ static int record_depth(Dlpm *m, double t_limit)
     for (;;) {
         double s = m->t0 + (double)m->depth_k * m->dt;
         if (s > t_limit) return 0;
-        if (dense_state(m, s, y)) return 1;
-        if (y[THETA_BIT] > m->key_max) m->key_max = y[THETA_BIT];
-        if (delay_push(&m->surface, s, m->key_max, bit_depth(m, s, y))) return 1;
-        m->depth_k++;
+        if (dense_state(m, s, y) || push_depth(m, s, y)) return 1;
     }
 }
 
@@ -578,7 +585,7 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
                 return 1;
             }
             memcpy(m->y_solver, y, sizeof y);
-            if (record_from_solver(m, t_reached) || record_depth(m, fmin(t_reached, t_end))) return 1;
+            if (record_from_solver(m, t_reached, t_end) || record_depth(m, fmin(t_reached, t_end))) return 1;
             if (root) {
                 m->root_pending = 1;
                 m->t_root = t_reached;
