@@ -4,9 +4,12 @@ VENV := .venv
 PY := $(VENV)/bin/python
 BUILD ?= _build
 FMU ?= dist/Drillstring.fmu
-DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind
+TOPDRIVE_FMU ?= $(dir $(FMU))TopDrive.fmu
+SSP ?= examples/drilling_system.ssp
+# maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j)
+DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless
 
-.PHONY: all setup system-packages fmu demo test bench clean check-memory
+.PHONY: all setup system-packages fmu demo test test-slow bench clean check-memory crosscheck importers
 
 all: fmu
 
@@ -35,12 +38,19 @@ fmu: setup
 	  -DPython3_EXECUTABLE=$(CURDIR)/$(PY) -DCMAKE_BUILD_TYPE=Release > $(BUILD)/cmake.log || (cat $(BUILD)/cmake.log; exit 1)
 	cmake --build $(BUILD)/cmake -j2
 	$(PY) build/package_fmu.py $(BUILD)/fmu $(FMU)
+	$(PY) build/package_fmu.py --documentation fmu-src/topdrive/documentation $(BUILD)/cmake/fmus/TopDrive $(TOPDRIVE_FMU)
+	PYTHONPATH=python-harness $(PY) -m drillsim.ssp python-harness/examples/soft_torque.toml $(SSP) \
+	  --fmu $(FMU) --topdrive-fmu $(TOPDRIVE_FMU)
 
 demo: fmu
 	$(VENV)/bin/drillsim demo --out out/demo
 
 test: fmu
-	$(PY) -m pytest tests python-harness/tests -q
+	PYTHONPATH=python-harness $(PY) -m pytest tests python-harness/tests -q -m "not slow" --durations=10
+
+# the slow suite: valgrind/ASan (check-memory), optional importers built from source
+test-slow: fmu
+	PYTHONPATH=python-harness $(PY) -m pytest tests python-harness/tests -q -m slow
 
 # Memory checks (tests/memcheck/memcheck_driver.c): every model through instantiate,
 # stick-slip steps, FMU state save/restore/serialize, reset, error paths and free.
@@ -58,10 +68,21 @@ check-memory: fmu
 	  $(MEMCHECK_BUILD)/memcheck_Drillstring_asan
 	@echo "check-memory: valgrind and ASan/UBSan found no errors and no leaks"
 
+# Importers written by others, for tests/test_importers_*.py: libcosimpy is pinned in
+# requirements.txt (installed by setup); FMI4j (Maven Central) runs in a small Java
+# stepper built here.  The FMI4j test builds it itself when it is missing or stale.
+importers: setup
+	mvn -q -B -f tests/importers/fmi4j/pom.xml package dependency:build-classpath
+
+# FMI cross-check package (modelica/fmi-cross-check layout), one stick-slip case per
+# model of build/crosscheck/cases.json: <M>.fmu, <M>_in.csv, <M>_ref.csv, <M>_ref.opt
+crosscheck: fmu
+	$(PY) build/crosscheck/crosscheck.py $(FMU) out/crosscheck
+
 bench: fmu
 	$(PY) bench/run_bench.py
 	$(PY) bench/run_sweep_bench.py
 	$(PY) bench/run_axial_bench.py
 
 clean:
-	rm -rf $(BUILD) dist out
+	rm -rf $(BUILD) dist out $(SSP)

@@ -10,7 +10,11 @@
  *
  * Coordinates are deviations from the static equilibrium under gravity and the
  * static WOB (wob_setpoint at initialization), which also sets the neutral point
- * and the axial force of the gravitational stiffening.  The torsion angles are
+ * and the axial force of the gravitational stiffening.  A string whose compressed
+ * part would buckle (bending stiffness not positive definite) runs without
+ * lateral motion, with a warning; a lateral initial force on it is an error.
+ * Without a lateral initial deflection the bending DOFs stay exactly zero (every
+ * bending force is proportional to a bending coordinate) and are not integrated.  The torsion angles are
  * measured from the top's prescribed rotation (speed mode) and the axial
  * displacements from the hook's, so the free system has no rigid-body motion and a
  * reduced modal basis needs no static correction; a jump in a held drive or hook
@@ -23,12 +27,19 @@
  * M^-1 K never appears (solver.h SOLVER_BDF_USER).  The coupling's acceleration
  * term Me(q) q'' (Me of order theta ~ 1e-3 of M) is applied to first order.
  *
+ * The thesis' coupling (fe_coupling): axial-bending stiffness k2, k3, k4 as the
+ * gradient of the cubic strain energy of eq. 3.54, torsional-bending inertia Me in
+ * the rotation-invariant form of eq. 3.29 (fe_element.h); with it the gyroscopic
+ * terms take the local spin rate, without it the table speed.
+ *
  * Bit laws: tanh_rational (thesis eq. 4.12-4.13) with the WOB law of eq. 4.11,
  * W = W0 + kf x0 (1 - sin theta_bit), W0 = wob_setpoint; karnopp_stribeck is
  * smoothed (thesis section 4.4): T = R W [mu_c + (mu_s - mu_c) exp(-gamma |w|)]
  * tanh(w / karnopp_band).  With consistent masses a stick constraint on the bit
  * would couple every DOF through M at each switch; the smoothing keeps the
- * integration free of restarts, and stuck = |w_bit| < karnopp_band. */
+ * integration free of restarts.  For both laws the bit counts as stuck on the
+ * sticking branch, |w_bit| below the speed of the friction peak (tanh_rational with
+ * alpha1 2, alpha2 1: 1.40 rad/s; Karnopp: about 6 karnopp_band). */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -46,9 +57,6 @@
 #define GRAVITY 9.81
 #define NE FE_ELEMENT_DOFS
 #define MAX_STABILIZERS 4
-#ifndef ATOL_FACTOR
-#define ATOL_FACTOR 1.0
-#endif
 
 enum { FAMILY_AXIAL, FAMILY_TORSION, FAMILY_BENDING, FAMILIES }; /* the blocks, in this order */
 
@@ -71,6 +79,7 @@ typedef struct {
      * bending force is proportional to a bending coordinate), so only the axial and
      * torsional families are integrated: na nodal DOFs, or nm modes. */
     int lateral;
+    int buckled;               /* the bending stiffness is not positive definite */
     BlockLayout active;        /* the integrated blocks */
     int na;
     /* reduced order */
@@ -138,19 +147,28 @@ static double tanh_rational_f(const Friction *f, double w)
     return tanh(w) + f->alpha1 * w / (1.0 + f->alpha2 * w * w);
 }
 
-/* speed of the friction peak of the tanh_rational law (0 if the law only rises):
- * below it the bit is on the sticking branch */
+/* friction torque per newton of WOB at bit speed w >= 0 */
+static double law_per_wob(const Friction *f, double w)
+{
+    if (f->law == FrictionLaw_tanh_rational) return f->k * tanh_rational_f(f, w);
+    if (f->law == FrictionLaw_karnopp_stribeck)
+        return f->radius * (f->mu_coulomb + (f->mu_static - f->mu_coulomb) * exp(-f->decay * w)) * tanh(w / f->band);
+    return 0.0;
+}
+
+/* speed of the friction peak (0 if the law only rises): below it the bit is on
+ * the sticking branch, where friction grows with speed, and counts as stuck */
 static double peak_speed(const Friction *f)
 {
-    double w = 0.0, step = 1e-3, lo, hi;
+    double step = f->law == FrictionLaw_karnopp_stribeck ? f->band / 50 : 1e-3, limit = 2e5 * step, w = 0.0, lo, hi;
     int i;
-    if (f->law != FrictionLaw_tanh_rational) return 0.0;
-    while (w < 100.0 && tanh_rational_f(f, w + step) > tanh_rational_f(f, w)) w += step;
-    if (w >= 100.0) return 0.0;
+    if (f->law == FrictionLaw_none) return 0.0;
+    while (w < limit && law_per_wob(f, w + step) > law_per_wob(f, w)) w += step;
+    if (w >= limit) return 0.0;
     lo = fmax(0.0, w - step), hi = w + step;
     for (i = 0; i < 60; i++) { /* golden section on [lo, hi] */
         double a = hi - 0.618033988749895 * (hi - lo), b = lo + 0.618033988749895 * (hi - lo);
-        if (tanh_rational_f(f, a) > tanh_rational_f(f, b)) hi = b;
+        if (law_per_wob(f, a) > law_per_wob(f, b)) hi = b;
         else lo = a;
     }
     return 0.5 * (lo + hi);
@@ -183,12 +201,7 @@ static double bit_torque(const Fe *m, double wob, double w, double *slope)
     return 0.0;
 }
 
-static int is_stuck(const Fe *m, double w)
-{
-    if (m->friction.law == FrictionLaw_karnopp_stribeck) return fabs(w) < m->friction.band;
-    if (m->friction.law == FrictionLaw_tanh_rational) return fabs(w) < m->peak_speed;
-    return 0;
-}
+static int is_stuck(const Fe *m, double w) { return fabs(w) < m->peak_speed; }
 
 /* ---- nodal state and forces ---------------------------------------------------------- */
 
@@ -602,6 +615,17 @@ static int bending_frequencies(Fe *m)
     family_block(m, m->K, FAMILY_BENDING, lk);
     family_block(m, m->M, FAMILY_BENDING, lm);
     family_block(m, m->G, FAMILY_BENDING, d);
+    if (m->buckled) {
+        /* K indefinite: the frequencies of the stable modes of the non-rotating string
+         * (each twice, one per plane) */
+        status = generalized_eigen(k, lk, lm, w, NULL) ? 2 : 0;
+        for (i = 0, j = 0; i < k && j < 6 && status == 0; i++)
+            if (w[i] > 0) m->bending[j++] = sqrt(w[i]);
+        if (m->omega_bending != 0.0)
+            instance_log(m->inst, fmi2Warning, LOG_STATUS_WARNING,
+                         "fe: bending frequencies of a buckled string: the stable modes at 0 rpm, no gyroscopic split");
+        goto done;
+    }
     status = 1;
     if (dense_cholesky(k, lk) || dense_cholesky(k, lm)) goto done;
     /* B = L_K^T L_M^-T (B^T = L_M^-1 L_K); D = -W L_M^-1 G L_M^-T = W L_M^-1 (L_M^-1 G)^T, G skew;
@@ -736,7 +760,6 @@ static int build_mesh(Fe *m, Instance *inst)
         m->weight += rho * GRAVITY * el->area * el->length;
     }
     /* static axial force from the bit up: weight below minus the static WOB */
-    m->wob_static = V(inst, wob_setpoint);
     m->neutral_height = -1.0;
     for (e = m->ne - 1; e >= 0; e--) {
         FeElement *el = &m->el[e];
@@ -896,11 +919,13 @@ static void set_state(Fe *m, const double *x, const double *v)
 
 /* The bending stiffness must be positive definite (the compressed part must not
  * buckle); then the static lateral deflection under the force at the node nearest
- * mid pipe is added to x.  Returns 2 if the string buckles. */
+ * mid string is added to x (thesis Table 5-9: "approximately midway", its peak is
+ * at node 13 of 25, 600 m down string A).  Returns 2 if the string buckles. */
 static int lateral_deflection(Fe *m, Instance *inst, double *x)
 {
     int f = FAMILY_BENDING, k = m->layout.size[f], o = m->layout.offset[f], i, l;
-    int target = m->free_of[6 * nearest_node(m, 0.5 * V(inst, pipe_length)) + FE_V];
+    double length = V(inst, pipe_length) + (V(inst, collar_length) > 0 ? V(inst, collar_length) : 0.0);
+    int target = m->free_of[6 * nearest_node(m, 0.5 * length) + FE_V];
     double *kk = zeros((size_t)k * k), *b = zeros((size_t)k);
     int status = 1;
     if (!kk || !b) goto done;
@@ -934,7 +959,8 @@ static void read_inputs(Fe *m, const Instance *inst)
     m->x0 = V(inst, depth_of_cut_amplitude);
     friction_read(&m->friction, inst);
     if (!m->peak_known || before.law != m->friction.law || before.alpha1 != m->friction.alpha1 ||
-        before.alpha2 != m->friction.alpha2)
+        before.alpha2 != m->friction.alpha2 || before.band != m->friction.band || before.decay != m->friction.decay ||
+        before.mu_static != m->friction.mu_static || before.mu_coulomb != m->friction.mu_coulomb)
         m->peak_speed = peak_speed(&m->friction);
     m->peak_known = 1;
 }
@@ -977,12 +1003,24 @@ static int initial_nodal_state(Fe *m, Instance *inst, double *x, double *v)
         m->omega_ref = m->torque_mode ? 0.0 : omega;
     }
     status = lateral_deflection(m, inst, x);
-    if (status == 2)
+    m->buckled = status == 2;
+    if (m->buckled && V(inst, lateral_initial_force) != 0.0) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
-                     "fmi2ExitInitializationMode: fe: the string buckles laterally: its bending stiffness is not "
-                     "positive definite with the neutral point %.6g m above the bit (wob_setpoint = %g N); lock the "
-                     "compressed section with stabilizer_1_height..stabilizer_4_height or lower wob_setpoint",
-                     m->neutral_height, m->wob_static);
+                     "fmi2ExitInitializationMode: fe: lateral_initial_force = %g N on a string that buckles: its "
+                     "bending stiffness is not positive definite with the neutral point %.6g m above the bit "
+                     "(wob_setpoint = %g N); lock the compressed section with stabilizer_1_height.."
+                     "stabilizer_4_height or lower wob_setpoint",
+                     V(inst, lateral_initial_force), m->neutral_height, m->wob_static);
+        return 1;
+    }
+    if (m->buckled) {
+        /* no lateral motion is excited, so none is simulated; say so */
+        instance_log(inst, fmi2Warning, LOG_STATUS_WARNING,
+                     "fe: the compressed part of the string would buckle laterally (bending stiffness not positive "
+                     "definite, neutral point %.6g m above the bit); no lateral motion is excited or simulated",
+                     m->neutral_height);
+        status = 0;
+    }
     m->lateral = 0;
     for (i = m->layout.offset[FAMILY_BENDING]; i < m->n; i++)
         if (x[i] != 0.0) m->lateral = 1;
@@ -1038,12 +1076,17 @@ static int fe_lazy_output(Instance *inst, void *model, unsigned int vr, double *
 
 #define FE_STATE_VERSION 1L
 
+static void fe_release(Fe *m);
+static int fe_build(Instance *inst, Fe *m, double wob_static, double omega_bending);
+
 static int fe_save(Instance *inst, void *model, Writer *w)
 {
     Fe *m = (Fe *)model;
     (void)inst;
     if (restart_at_comm_point(m)) return 1;
     put_int(w, FE_STATE_VERSION);
+    put_double(w, m->wob_static);
+    put_double(w, m->omega_bending);
     put_int(w, m->ns);
     put_double(w, m->t_comm);
     put_doubles(w, m->y, (size_t)m->ns);
@@ -1063,8 +1106,21 @@ static int fe_save(Instance *inst, void *model, Writer *w)
 static int fe_restore(Instance *inst, void *model, Reader *r)
 {
     Fe *m = (Fe *)model;
-    if (get_int(r) != FE_STATE_VERSION || get_int(r) != m->ns) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the state was saved by another FE state version or mesh");
+    double wob_static, omega_bending;
+    if (get_int(r) != FE_STATE_VERSION) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the state was saved by another FE state version");
+        return 1;
+    }
+    wob_static = get_double(r);
+    omega_bending = get_double(r);
+    if (r->failed) return 1;
+    if (wob_static != m->wob_static) { /* rebuilt as at the saved instance's initialization */
+        fe_release(m);
+        if (fe_build(inst, m, wob_static, omega_bending)) return 1;
+    }
+    if (omega_bending != m->omega_bending) m->omega_bending = omega_bending, m->bending_done = 0;
+    if (get_int(r) != m->ns) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the state was saved with another mesh");
         return 1;
     }
     m->t_comm = get_double(r);
@@ -1126,11 +1182,10 @@ static int fe_validate(Instance *inst)
     return bad;
 }
 
-static void fe_free(void *model)
+/* free everything m owns and zero it */
+static void fe_release(Fe *m)
 {
-    Fe *m = (Fe *)model;
     int f;
-    if (!m) return;
     solver_free(m->solver);
     free(m->el), free(m->me), free(m->ke), free(m->free_of), free(m->local_of);
     free(m->M), free(m->K), free(m->G), free(m->Mlu);
@@ -1138,7 +1193,14 @@ static void fe_free(void *model)
     free(m->lambda), free(m->Gm), free(m->phi_bit), free(m->phi_top);
     free(m->A), free(m->pivot), free(m->y);
     free(m->x), free(m->v), free(m->a), free(m->f), free(m->r), free(m->tmp), free(m->yd);
-    free(m);
+    memset(m, 0, sizeof *m);
+}
+
+static void fe_free(void *model)
+{
+    if (!model) return;
+    fe_release((Fe *)model);
+    free(model);
 }
 
 /* calculated parameters: torsional (top clamped: the drive DOF of torque mode left
@@ -1155,21 +1217,22 @@ static int compute_frequencies(Fe *m, Instance *inst)
     return status;
 }
 
-static int fe_create(Instance *inst, void **model)
+/* Build the model into the zeroed m.  The structure depends on the static WOB (the
+ * neutral point, the stiffening, the lateral locks): wob_setpoint at
+ * initialization, which a restored state carries. */
+static int fe_build(Instance *inst, Fe *m, double wob_static, double omega_bending)
 {
-    Fe *m = (Fe *)calloc(1, sizeof *m);
     SolverConfig config = {0}; /* fields added later stay zero (their defaults) */
     double *atol;
     int i, f, nx;
-    if (!m) return 1;
-    *model = m;
     m->inst = inst;
+    m->wob_static = wob_static;
     m->torque_mode = V(inst, drive_mode) == DriveMode_torque;
     m->coupling = V(inst, fe_coupling) != 0.0;
     m->jb = V(inst, bha_inertia), m->cb = V(inst, bha_damping);
     m->jd = V(inst, drive_inertia), m->cd = V(inst, drive_damping);
     m->t_comm = inst->time;
-    m->omega_bending = V(inst, drive_speed);
+    m->omega_bending = omega_bending;
     read_inputs(m, inst);
     if (build_mesh(m, inst) || assemble(m)) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the mesh could not be built (out of memory)");
@@ -1217,7 +1280,7 @@ static int fe_create(Instance *inst, void **model)
             int local = m->local_of[i];
             scale = local == FE_PHI ? 1.0 : (local == FE_TY || local == FE_TZ) ? 1e-5 : 1e-3;
         }
-        atol[i] = atol[nx + i] = ATOL_FACTOR * config.rtol * scale;
+        atol[i] = atol[nx + i] = config.rtol * scale;
     }
     config.n = m->ns;
     config.method = SOLVER_BDF_USER;
@@ -1231,6 +1294,14 @@ static int fe_create(Instance *inst, void **model)
     if (!m->solver) return 1;
     fill_outputs(m, inst, m->t_comm);
     return 0;
+}
+
+static int fe_create(Instance *inst, void **model)
+{
+    Fe *m = (Fe *)calloc(1, sizeof *m);
+    if (!m) return 1;
+    *model = m;
+    return fe_build(inst, m, V(inst, wob_setpoint), V(inst, drive_speed));
 }
 
 static void fe_log_statistics(Instance *inst, void *model)
