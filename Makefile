@@ -82,6 +82,7 @@ crosscheck: fmu
 bench: fmu
 	$(PY) bench/run_bench.py
 	$(PY) bench/run_sweep_bench.py
+	$(PY) bench/run_axial_bench.py
 
 clean:
 	rm -rf $(BUILD) dist out $(SSP)
