@@ -198,3 +198,27 @@ def _wait_for_workers(address, n, timeout=60):
             if time.monotonic() > deadline:
                 raise
             time.sleep(0.2)
+
+
+def _crash_on_two(package, value):
+    """A task that takes its worker process down for value 2 (as a crashing FMU would)."""
+    if value == 2:
+        os._exit(3)
+    return {"y": 10.0 * value}
+
+
+def test_a_point_that_kills_its_worker_is_recorded_failed_and_the_rest_finish(tmp_path):
+    """A point whose run kills the worker process (here os._exit, as a segfaulting FMU
+    would) ends as a 'failed' row naming the dead worker; the nanny restarts the worker
+    and the other points finish."""
+    import dask
+    from drillsim.sweep_exec import Job, ResultStore, run_jobs
+    store = ResultStore(tmp_path / "crash.csv", ["x"], [("y", "")], {"test": 1})
+    jobs = [Job((str(v),), (v,)) for v in (1, 2, 3)]
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        s = run_jobs(_crash_on_two, jobs, package(), store, ExecutorSpec(workers=2),
+                     progress=False)
+    table = {r[0]: r for r in rows(tmp_path / "crash.csv")[1:]}
+    assert s["ok"] == 2 and s["failed"] == 1
+    assert table["1"][1:3] == ["10.0", "ok"] and table["3"][1:3] == ["30.0", "ok"]
+    assert table["2"][2] == "failed" and "worker process died" in table["2"][3]

@@ -102,7 +102,8 @@ def critical_speed_settings(spec):
         surfaces = _default_surfaces([a.name for a in spec.axes])
     checked = []
     for pair in surfaces:
-        if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(p, str) for p in pair)):
+        if not (isinstance(pair, list) and len(pair) == 2
+                and all(isinstance(p, str) for p in pair)):
             raise SweepError(f"{where}.plots surfaces: {pair!r} is not a pair [\"x\", \"y\"]")
         for term in pair:
             for n in _terms(term):
@@ -116,7 +117,8 @@ def critical_speed_settings(spec):
 
 def _default_surfaces(names):
     pairs = [[names[0], n] for n in names[1:]]
-    if "mu_static" in names and "mu_coulomb" in names and names[0] not in ("mu_static", "mu_coulomb"):
+    if "mu_static" in names and "mu_coulomb" in names and \
+            names[0] not in ("mu_static", "mu_coulomb"):
         pairs.append([names[0], "mu_static - mu_coulomb"])
     return pairs
 
@@ -133,7 +135,8 @@ def _terms(expr):
 # the task of one combination
 
 def sticks(package, base, overrides, settings, value):
-    """True if the bit sticks after the transient with the parameter at ``value`` (settings' unit)."""
+    """True if the bit sticks after the transient with the parameter at ``value``
+    (in the settings' unit)."""
     point = dict(overrides)
     point[settings["parameter"]] = (value - settings["offset"]) / settings["factor"]
     if settings["stuck_threshold"] == 0:

@@ -171,7 +171,8 @@ def base_scenario_from_toml(table, md, where="[base]"):
             if "value" not in value:
                 raise SweepError(f"{where} start_values.{name} needs 'value' (and 'unit')")
             factor, offset, _ = _unit(md, var, value.get("unit"), f"{where} start_values.{name}")
-            values[name] = (_number(value["value"], f"{where} start_values.{name}") - offset) / factor
+            number = _number(value["value"], f"{where} start_values.{name}")
+            values[name] = (number - offset) / factor
         else:
             values[name] = _scalar(var, value, f"{where} start_values.{name}")
     _check_resolvable(md, values, f"{where} start_values")

@@ -12,8 +12,9 @@
   done, failures, time left).
 
 Status of a row: 'ok'; 'failed' (the point's own error: a bad parameter, a
-solver failure; the message is the FMU's); 'error' (the point could not be
-run: a worker died, the cluster went away; run again on resume).  A task may
+solver failure, the message is the FMU's; or Dask gave up on the point after
+it killed the worker processes that ran it); 'error' (the point could not be
+run: the cluster went away; run again on resume).  A task may
 return a dict with '_status' and '_message' to give a status of its own
 (e.g. 'above_range' in the critical-speed study); every status but 'error'
 counts as finished.
@@ -339,9 +340,10 @@ class _Dask:
         return False
 
     def imap_unordered(self, task, jobs):
-        from distributed import as_completed
+        from distributed import KilledWorker, as_completed
         threads = max(1, sum(self.client.nthreads().values()))
-        window = max(2, 2 * threads)  # enough queued work, few futures for huge sweeps
+        # enough queued work to hide the scheduler's round trip, few futures for huge sweeps
+        window = max(4, 4 * threads)
         pending = iter(enumerate(jobs))
         done = as_completed()
 
@@ -361,7 +363,10 @@ class _Dask:
             job = self.futures.pop(fut)
             try:
                 outcome = fut.result()
-            except Exception as exc:  # the worker died, the scheduler went away, ...
+            except KilledWorker as exc:  # this point took down every worker that ran it
+                outcome = ("failed", f"the worker process died running this point (did the "
+                           f"FMU crash?): KilledWorker: {exc}", {})
+            except Exception as exc:  # a worker or the scheduler went away, ...
                 outcome = ("error", f"{type(exc).__name__}: {exc}", {})
             fut.release()
             yield job, outcome

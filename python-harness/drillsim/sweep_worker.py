@@ -56,9 +56,31 @@ class FmuPackage:
         return cls(data, hashlib.sha256(data).hexdigest(), path.name)
 
 
+_PREFIX = "drillsim-fmu-"
+
+
+def _remove_orphans():
+    """Remove unpacked FMUs of processes that died without their atexit (a crashed worker)."""
+    root = Path(tempfile.gettempdir())
+    for d in root.glob(_PREFIX + "*"):
+        try:
+            pid = int(d.name.split("-")[3])
+        except (IndexError, ValueError):
+            continue
+        if pid == os.getpid():
+            continue
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            shutil.rmtree(d, ignore_errors=True)
+        except OSError:  # alive, another user's
+            pass
+
+
 class _Unpacked:
     def __init__(self, package):
-        self.dir = tempfile.mkdtemp(prefix=f"drillsim-fmu-{package.digest[:12]}-")
+        _remove_orphans()
+        self.dir = tempfile.mkdtemp(prefix=f"{_PREFIX}{package.digest[:12]}-{os.getpid()}-")
         with zipfile.ZipFile(io.BytesIO(package.data)) as z:
             z.extractall(self.dir)
         from fmpy import read_model_description
@@ -81,7 +103,8 @@ atexit.register(_cleanup)
 
 
 def unpacked_fmu(package):
-    """This process's unpacked copy of ``package`` (directory ``.dir``, modelDescription ``.md``)."""
+    """This process's unpacked copy of ``package`` (``.dir`` directory, ``.md``
+    modelDescription)."""
     with _cache_lock:
         u = _cache.get(package.digest)
         if u is None:
@@ -143,7 +166,7 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
     if not stop_time > start_time:
         raise ValueError(f"stop_time ({stop_time} s) must be after start_time ({start_time} s)")
 
-    real_vr, bool_vr, fields, missing = [], [], [], []
+    real_vr, bool_vr, missing = [], [], []
     for name in outputs:
         v = u.variables.get(name)
         if v is None:
@@ -153,7 +176,8 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
         elif v.type == "Boolean":
             bool_vr.append((name, v.valueReference))
         else:
-            raise ValueError(f"run_fmu records Real and Boolean outputs only, not {name} ({v.type})")
+            raise ValueError(f"run_fmu records Real and Boolean outputs only, not {name} "
+                             f"({v.type})")
     stop_flag = None
     if stop_when_true is not None:
         names = [n for n, _ in bool_vr]
@@ -271,8 +295,3 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
     for j, (name, _) in enumerate(bool_vr):
         result[name] = bools[:count, j] != 0
     return result, {"stopped_early": stopped, "missing": missing}
-
-
-def worker_pid():
-    """The process id (for tests that check the points ran in worker processes)."""
-    return os.getpid()
