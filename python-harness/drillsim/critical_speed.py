@@ -98,8 +98,9 @@ def critical_speed_settings(spec):
     plots = table.get("plots", {})
     _check_keys(plots, _PLOT_KEYS, f"{where}.plots")
     surfaces = plots.get("surfaces")
+    numeric = [a.name for a in spec.axes if not isinstance(a.values[0], str)]
     if surfaces is None:
-        surfaces = _default_surfaces([a.name for a in spec.axes])
+        surfaces = _default_surfaces(numeric) if numeric else []
     checked = []
     for pair in surfaces:
         if not (isinstance(pair, list) and len(pair) == 2
@@ -108,6 +109,9 @@ def critical_speed_settings(spec):
         for term in pair:
             for n in _terms(term):
                 spec.axis(n)
+                if n not in numeric:
+                    raise SweepError(f"{where}.plots surfaces: {n} is an enumeration axis; a "
+                                     "surface needs numbers")
         checked.append(tuple(pair))
     column = "critical_speed" if name == "drive_speed" else f"critical_{name}"
     return CriticalSpeedSettings(parameter=name, unit=unit, factor=factor, offset=offset,

@@ -120,11 +120,14 @@ class BaseScenario:
 _BASE_KEYS = {"stop_time": "s", "step_size": "s", "transient": "s", "start_values": "table"}
 
 
-def base_scenario_from_toml(table, md, where="[base]"):
+def base_scenario_from_toml(table, md=None, where="[base]"):
     """Build a :class:`BaseScenario` from the ``[base]`` table of a sweep file.
 
     This is the one place that reads a base scenario, so the harness's scenario
-    files (``drillsim run SCENARIO.toml``) can be plugged in here later.
+    files (``drillsim run SCENARIO.toml``) can be plugged in here later: map
+    their tables to start values and run settings here, and give
+    :class:`BaseScenario` another ``run`` (schedules, controllers) if a point
+    needs more than constant FMU inputs.
 
     Parameters
     ----------
@@ -132,8 +135,9 @@ def base_scenario_from_toml(table, md, where="[base]"):
         Keys ``stop_time``, ``step_size``, ``transient`` [s] (all required) and
         ``start_values`` (a table: name -> number, enumeration item name, or
         ``{value = X, unit = "rpm"}``).
-    md : fmpy ModelDescription
-        Of the FMU the sweep runs (names, units, enumeration items are checked).
+    md : fmpy ModelDescription, optional
+        Of the FMU the sweep runs (names, units, enumeration items are checked);
+        default the FMU at :func:`drillsim.fmu.default_fmu_path`.
     where : str
         Prefix of error messages.
 
@@ -145,6 +149,9 @@ def base_scenario_from_toml(table, md, where="[base]"):
     """
     if not isinstance(table, dict):
         raise SweepError(f"{where} must be a table")
+    if md is None:
+        from .fmu import model_description
+        md = model_description()
     _check_keys(table, _BASE_KEYS, where)
     settings = {}
     for key in ("stop_time", "step_size", "transient"):
