@@ -109,6 +109,7 @@ bench: fmu
 	$(PY) bench/run_bench.py
 	$(PY) bench/run_sweep_bench.py
 	$(PY) bench/run_axial_bench.py
+	$(PY) bench/fe_bench.py
 
 clean:
 	rm -rf $(BUILD) dist out $(SSP)
