@@ -65,6 +65,11 @@ endfunction()
 file(GLOB_RECURSE DRILLSTRING_SOURCES "${ROOT}/fmu-src/models/*.c" "${ROOT}/fmu-src/bitlaws/*.c")
 add_fmu(Drillstring "${ROOT}/modelDescription" ${DRILLSTRING_SOURCES})
 
+# The top drive (controller + motor) for the Drillstring's torque mode: the same FMI
+# layer, its own model and registry (not fmu-src/models/registry.c).
+file(GLOB TOPDRIVE_SOURCES "${ROOT}/fmu-src/topdrive/*.c")
+add_fmu(TopDrive "${ROOT}/modelDescription/topdrive" ${TOPDRIVE_SOURCES})
+
 # add_memcheck(NAME): the drivers of `make check-memory` for the FMU NAME of add_fmu:
 # memcheck_NAME dlopens the shipped binary (for valgrind); memcheck_NAME_asan links
 # the same sources built with AddressSanitizer and UBSan.

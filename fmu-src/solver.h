@@ -7,7 +7,16 @@
 typedef int (*SolverRhs)(double t, const double *y, double *ydot, void *user);
 typedef int (*SolverRoots)(double t, const double *y, double *g, void *user);
 
-typedef enum { SOLVER_ADAMS, SOLVER_BDF_DENSE, SOLVER_BDF_BAND } SolverMethod;
+/* SOLVER_BDF_USER: BDF whose Newton systems (I - gamma J) x = b the model solves
+ * itself (lin_setup / lin_solve), e.g. a second-order system with a mass matrix,
+ * where J = [0 I; -M^-1 K -M^-1 C] is dense but M + gamma C + gamma^2 K is banded. */
+typedef enum { SOLVER_ADAMS, SOLVER_BDF_DENSE, SOLVER_BDF_BAND, SOLVER_BDF_USER } SolverMethod;
+
+/* SOLVER_BDF_USER: prepare to solve with I - gamma J(t, y); 0 ok, > 0 recoverable
+ * failure (CVODE retries with a smaller step), < 0 fatal */
+typedef int (*SolverLinSetup)(double t, const double *y, double gamma, void *user);
+/* SOLVER_BDF_USER: b <- (I - gamma J)^-1 b with the gamma and J of the last setup */
+typedef int (*SolverLinSolve)(double *b, void *user);
 
 typedef struct {
     int n;                 /* number of states */
@@ -17,8 +26,11 @@ typedef struct {
     double rtol;
     const double *atol;    /* n absolute tolerances */
     double max_step;       /* 0 = unlimited */
+    int max_order;         /* 0 = CVODE's default (12 Adams, 5 BDF) */
     SolverRhs rhs;
     SolverRoots roots;
+    SolverLinSetup lin_setup; /* SOLVER_BDF_USER */
+    SolverLinSolve lin_solve; /* SOLVER_BDF_USER */
     void *user;
 } SolverConfig;
 
@@ -32,6 +44,7 @@ void solver_free(Solver *s);
 int solver_reinit(Solver *s, double t0, const double *y0);
 int solver_set_root_directions(Solver *s, int *directions);
 int solver_set_stop_time(Solver *s, double tstop);
+int solver_set_max_step(Solver *s, double hmax);
 
 /* One internal step (CV_ONE_STEP). Returns 0 ok (*root = 1 if it stopped at a root,
  * with y at *t_reached), non-zero on failure (logged with CVODE's flag name).  As
