@@ -192,9 +192,22 @@ typedef struct {
     int expect_stick_slip;
 } Case;
 
-/* Stick-slip cases applied to every model; a model ignores what it does not use. */
+/* One stick-slip case per model (a new model adds its row), run first: its bit must
+ * stick and slip within the 13 s of a case. */
+static const struct {
+    int model;
+    Case k;
+} STICK_SLIP[] = {
+    {ModelKind_dlpm, {"stick-slip: string B at 60 rpm", {{0, 0}}, 1}},
+    {ModelKind_fe, {"stick-slip: the FE defaults at 60 rpm", {{0, 0}}, 1}},
+    {ModelKind_lumped,
+     {"stick-slip: Navarro-Lopez chain at 10 kN.m", {{VR_drive_mode, DriveMode_torque}, {VR_drive_torque, 10000.0},
+                                                      {0, 0}},
+      1}},
+};
+
+/* Further cases applied to every model; a model ignores what it does not use. */
 static const Case CASES[] = {
-    {"speed mode, Karnopp bit", {{0, 0}}, 1},
     {"torque mode with collar",
      {{VR_drive_mode, DriveMode_torque}, {VR_collar_length, 200.0}, {VR_drive_torque, 11000.0}, {0, 0}},
      0},
@@ -383,9 +396,9 @@ static void error_paths(int model)
     c = make(&env, "memcheck bad parameter", fmi2True);
     if (c) {
         set(c, VR_model, model);
-        set(c, VR_pipe_id, 0.2);
+        set(c, VR_bha_inertia, -1.0); /* below the table's minimum: every model refuses it */
         fmi.EnterInitializationMode(c);
-        CHECK(fmi.ExitInitializationMode(c) == fmi2Error, "bad pipe_id accepted");
+        CHECK(fmi.ExitInitializationMode(c) == fmi2Error, "bha_inertia = -1 accepted");
         CHECK(fmi.DoStep(c, 0.0, 1e-3, fmi2True) == fmi2Error, "DoStep in Error");
         CHECK(fmi.GetFMUstate(c, &state) == fmi2OK, "GetFMUstate in Error");
         CHECK(fmi.FreeFMUstate(c, &state) == fmi2OK, "FreeFMUstate in Error");
@@ -526,6 +539,12 @@ int main(int argc, char **argv)
         }
         models++;
         printf("model %s (%d):\n", name, value);
+        for (i = 0; i < sizeof STICK_SLIP / sizeof STICK_SLIP[0] && STICK_SLIP[i].model != value; i++) {
+        }
+        if (i < sizeof STICK_SLIP / sizeof STICK_SLIP[0])
+            stick_slip_case(value, name, &STICK_SLIP[i].k, scale);
+        else
+            CHECK(0, "model %s has no stick-slip case: add one to STICK_SLIP", name);
         for (i = 0; i < sizeof CASES / sizeof CASES[0]; i++) stick_slip_case(value, name, &CASES[i], scale);
         error_paths(value);
     }
