@@ -31,6 +31,10 @@ typedef struct {
     SolverRoots roots;
     SolverLinSetup lin_setup; /* SOLVER_BDF_USER */
     SolverLinSolve lin_solve; /* SOLVER_BDF_USER */
+    /* 1: solver_state_at takes the last step's interpolating polynomial from CVODE
+     * once (q + 1 derivatives at its end) and evaluates it itself, cheap when small
+     * systems ask for many points within one step; 0: CVodeGetDky per call */
+    int cache_dense;
     void *user;
 } SolverConfig;
 

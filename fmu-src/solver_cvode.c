@@ -19,6 +19,9 @@
 /* CVODE's mxstep: internal steps allowed towards one target time.  CV_ONE_STEP
  * mode never counts them (every call is one step), so solver_step does. */
 #define MAX_STEPS_TOWARDS 100000L
+/* config.cache_dense: points served by CVodeGetDky within one step before the
+ * interpolant is taken over (see solver_state_at) */
+#define DENSE_DIRECT_CALLS 8
 
 struct Solver {
     Instance *inst;
@@ -33,7 +36,34 @@ struct Solver {
     double toward;      /* the target of the current run of solver_step calls */
     long steps_toward;  /* steps taken towards it */
     long totals[5]; /* statistics before the last CVodeReInit, which zeroes CVODE's own */
+    /* config.cache_dense: the last step's interpolant in Taylor form about its end,
+     * y(t) = sum_k taylor[k] (t - t_end)^k, k <= order (valid while taylor_valid) */
+    int taylor_valid, order, requests;
+    double t_end, h_last, *taylor;
 };
+
+/* the Taylor coefficients of CVODE's interpolant about the end of its last step */
+static int take_taylor(Solver *s)
+{
+    int n = s->config.n, k, i;
+    double fact = 1.0;
+    realtype t_end = 0, h_last = 0;
+    if (CVodeGetLastOrder(s->cvode, &s->order) || CVodeGetCurrentTime(s->cvode, &t_end) ||
+        CVodeGetLastStep(s->cvode, &h_last))
+        return 1;
+    s->t_end = t_end;
+    s->h_last = h_last;
+    if (s->order < 1 || s->order > 12 || !(h_last > 0)) return 1; /* no step since the (re)start */
+    for (k = 0; k <= s->order; k++) {
+        const double *d;
+        if (k > 0) fact *= k;
+        if (CVodeGetDky(s->cvode, s->t_end, k, s->dky) < 0) return 1;
+        d = N_VGetArrayPointer(s->dky);
+        for (i = 0; i < n; i++) s->taylor[k * n + i] = d[i] / fact;
+    }
+    s->taylor_valid = 1;
+    return 0;
+}
 
 static void read_counters(Solver *s, long c[5])
 {
@@ -141,6 +171,10 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     s->atol = N_VNew_Serial(config->n, s->context);
     s->dky = N_VNew_Serial(config->n, s->context);
     if (!s->y || !s->atol || !s->dky) goto failed;
+    if (config->cache_dense) {
+        s->taylor = (double *)malloc(13 * (size_t)config->n * sizeof(double));
+        if (!s->taylor) goto failed;
+    }
     /* fused vector operations: one loop per linear combination instead of a chain of
      * calls; for small systems this halves the cost of a step and of dense output
      * (CVODE's internal vectors are cloned from y and inherit it) */
@@ -207,6 +241,7 @@ void solver_free(Solver *s)
     if (s->atol) N_VDestroy(s->atol);
     if (s->dky) N_VDestroy(s->dky);
     if (s->context) SUNContext_Free(&s->context);
+    free(s->taylor);
     free(s);
 }
 
@@ -218,6 +253,8 @@ int solver_reinit(Solver *s, double t0, const double *y0)
     for (i = 0; i < 5; i++) s->totals[i] += c[i];
     s->restarts++;
     s->steps_toward = 0; /* a restored copy restarts too: both count alike */
+    s->taylor_valid = 0;
+    s->requests = 0;
     memcpy(N_VGetArrayPointer(s->y), y0, (size_t)s->config.n * sizeof(double));
     return check(s, CVodeReInit(s->cvode, t0, s->y), "CVodeReInit");
 }
@@ -263,6 +300,8 @@ int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *r
     CVodeGetCurrentTime(s->cvode, &tn);
     if (nst == 0 && fabs(t_toward - tn) < 8 * DBL_EPSILON * fmax(fabs(tn), fabs(t_toward)))
         t_toward = tn + copysign(8 * DBL_EPSILON * fmax(1.0, fabs(tn)), t_toward - tn);
+    s->taylor_valid = 0;
+    s->requests = 0;
     flag = CVode(s->cvode, t_toward, s->y, &t, CV_ONE_STEP);
     if (check(s, flag, "CVode")) return 1;
     *t_reached = t;
@@ -278,6 +317,25 @@ int solver_root_info(Solver *s, int *info)
 
 int solver_state_at(Solver *s, double t, double *y)
 {
+    /* taking the polynomial costs about DENSE_DIRECT_CALLS + 2 CVodeGetDky calls: only
+     * worth it for a step that serves more points than that */
+    if (s->config.cache_dense && (s->taylor_valid || (++s->requests > DENSE_DIRECT_CALLS && !take_taylor(s)))) {
+        int n = s->config.n, k, i;
+        /* CVodeGetDky's test: t within the last step, up to roundoff */
+        double fuzz = 100 * DBL_EPSILON * (fabs(s->t_end) + s->h_last), dt = t - s->t_end;
+        if ((t - (s->t_end - s->h_last - fuzz)) * (t - (s->t_end + fuzz)) > 0) {
+            instance_log(s->inst, fmi2Error, LOG_STATUS_ERROR,
+                         "CVODE: dense output at t = %.17g outside the last step [%.17g, %.17g]", t,
+                         s->t_end - s->h_last, s->t_end);
+            return 1;
+        }
+        for (i = 0; i < n; i++) {
+            double v = s->taylor[s->order * n + i];
+            for (k = s->order - 1; k >= 0; k--) v = v * dt + s->taylor[k * n + i];
+            y[i] = v;
+        }
+        return 0;
+    }
     if (check(s, CVodeGetDky(s->cvode, t, 0, s->dky), "CVodeGetDky")) return 1;
     memcpy(y, N_VGetArrayPointer(s->dky), (size_t)s->config.n * sizeof(double));
     return 0;

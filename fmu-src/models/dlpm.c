@@ -1014,6 +1014,8 @@ static int dlpm_create(Instance *inst, void **model)
     config.atol = atol;
     config.max_step = m->delay_min - 4 * m->dt;
     config.max_order = MAX_ORDER;
+    /* long steps (torsion only) serve many communication points and samples each */
+    config.cache_dense = 1;
     config.rhs = rhs;
     config.roots = roots;
     config.user = m;

@@ -826,6 +826,8 @@ static int lumped_create(Instance *inst, void **model)
     config.atol = atol;
     config.max_step = 0.0;
     config.max_order = 5; /* as the DLPM: cheaper steps, a larger stability region */
+    /* long steps (torsion only) serve many communication points and samples each */
+    config.cache_dense = 1;
     config.rhs = rhs;
     config.roots = roots;
     config.user = m;
