@@ -74,6 +74,145 @@ static void read_counters(Solver *s, long c[5])
     CVodeGetNumGEvals(s->cvode, &c[4]);
 }
 
+/* ---- serial vector operations for CVODE's hot loops.  The SUNDIALS libraries the
+ * FMU links are built without optimisation, so each of these costs several times
+ * what it does here for the few states of the lumped ends.  Each computes what
+ * the serial N_Vector computes, with the same rounding: a x + b y as such, except
+ * a (x + y) for a = b and a (x - y) for a = -b, as N_VLinearSum_Serial; the fused
+ * operations as the sums of products in their order. */
+
+#define DATA(v) NV_DATA_S(v)
+#define LENGTH(v) ((long)NV_LENGTH_S(v))
+
+static void fast_linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z)
+{
+    const double *xd = DATA(x), *yd = DATA(y);
+    double *zd = DATA(z);
+    long i, n = LENGTH(x);
+    if (a == b) {
+        for (i = 0; i < n; i++) zd[i] = a * (xd[i] + yd[i]);
+    } else if (a == -b) {
+        for (i = 0; i < n; i++) zd[i] = a * (xd[i] - yd[i]);
+    } else {
+        for (i = 0; i < n; i++) zd[i] = a * xd[i] + b * yd[i];
+    }
+}
+
+static void fast_scale(realtype c, N_Vector x, N_Vector z)
+{
+    const double *xd = DATA(x);
+    double *zd = DATA(z);
+    long i, n = LENGTH(x);
+    for (i = 0; i < n; i++) zd[i] = c * xd[i];
+}
+
+static void fast_abs(N_Vector x, N_Vector z)
+{
+    const double *xd = DATA(x);
+    double *zd = DATA(z);
+    long i, n = LENGTH(x);
+    for (i = 0; i < n; i++) zd[i] = fabs(xd[i]);
+}
+
+static void fast_inv(N_Vector x, N_Vector z)
+{
+    const double *xd = DATA(x);
+    double *zd = DATA(z);
+    long i, n = LENGTH(x);
+    for (i = 0; i < n; i++) zd[i] = 1.0 / xd[i];
+}
+
+static realtype fast_min(N_Vector x)
+{
+    const double *xd = DATA(x);
+    long i, n = LENGTH(x);
+    double m = xd[0];
+    for (i = 1; i < n; i++)
+        if (xd[i] < m) m = xd[i];
+    return m;
+}
+
+static realtype fast_wsqrsum(N_Vector x, N_Vector w)
+{
+    const double *xd = DATA(x), *wd = DATA(w);
+    long i, n = LENGTH(x);
+    double sum = 0.0;
+    for (i = 0; i < n; i++) {
+        double p = xd[i] * wd[i];
+        sum += p * p;
+    }
+    return sum;
+}
+
+static realtype fast_wrms_norm(N_Vector x, N_Vector w)
+{
+    double m = fast_wsqrsum(x, w) / (double)LENGTH(x);
+    return m <= 0 ? 0.0 : sqrt(m);
+}
+
+static int fast_linear_combination(int nvec, realtype *c, N_Vector *X, N_Vector z)
+{
+    double *zd = DATA(z);
+    long j, n = LENGTH(z);
+    int i;
+    if (nvec < 1) return -1;
+    if (nvec == 1) {
+        fast_scale(c[0], X[0], z);
+        return 0;
+    }
+    if (nvec == 2) {
+        fast_linear_sum(c[0], X[0], c[1], X[1], z);
+        return 0;
+    }
+    if (X[0] != z || c[0] != 1.0) {
+        const double *xd = DATA(X[0]);
+        for (j = 0; j < n; j++) zd[j] = c[0] * xd[j];
+    }
+    for (i = 1; i < nvec; i++) {
+        const double *xd = DATA(X[i]);
+        double ci = c[i];
+        for (j = 0; j < n; j++) zd[j] += ci * xd[j];
+    }
+    return 0;
+}
+
+static int fast_scale_add_multi(int nvec, realtype *a, N_Vector x, N_Vector *Y, N_Vector *Z)
+{
+    const double *xd = DATA(x);
+    long j, n = LENGTH(x);
+    int i;
+    if (nvec < 1) return -1;
+    for (i = 0; i < nvec; i++) {
+        const double *yd = DATA(Y[i]);
+        double *zd = DATA(Z[i]), ai = a[i];
+        for (j = 0; j < n; j++) zd[j] = ai * xd[j] + yd[j];
+    }
+    return 0;
+}
+
+static int fast_scale_vector_array(int nvec, realtype *c, N_Vector *X, N_Vector *Z)
+{
+    int i;
+    if (nvec < 1) return -1;
+    for (i = 0; i < nvec; i++) fast_scale(c[i], X[i], Z[i]);
+    return 0;
+}
+
+/* CVODE's own vectors are cloned from these and inherit the table */
+static void use_fast_ops(N_Vector v)
+{
+    v->ops->nvlinearsum = fast_linear_sum;
+    v->ops->nvscale = fast_scale;
+    v->ops->nvabs = fast_abs;
+    v->ops->nvinv = fast_inv;
+    v->ops->nvmin = fast_min;
+    v->ops->nvwsqrsumlocal = fast_wsqrsum;
+    v->ops->nvwrmsnorm = fast_wrms_norm;
+    v->ops->nvlinearcombination = fast_linear_combination;
+    v->ops->nvscaleaddmulti = fast_scale_add_multi;
+    v->ops->nvscalevectorarray = fast_scale_vector_array;
+}
+
 static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *data)
 {
     Solver *s = (Solver *)data;
@@ -179,6 +318,9 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
      * calls; for small systems this halves the cost of a step and of dense output
      * (CVODE's internal vectors are cloned from y and inherit it) */
     if (N_VEnableFusedOps_Serial(s->y, SUNTRUE) || N_VEnableFusedOps_Serial(s->dky, SUNTRUE)) goto failed;
+    use_fast_ops(s->y);
+    use_fast_ops(s->dky);
+    use_fast_ops(s->atol);
     memcpy(N_VGetArrayPointer(s->y), y0, (size_t)config->n * sizeof(double));
     memcpy(N_VGetArrayPointer(s->atol), config->atol, (size_t)config->n * sizeof(double));
     s->cvode = CVodeCreate(lmm, s->context);
