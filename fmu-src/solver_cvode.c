@@ -23,6 +23,10 @@
  * interpolant is taken over (see solver_state_at) */
 #define DENSE_DIRECT_CALLS 8
 
+/* every vector here is serial (N_VGetArrayPointer is an unoptimised call pair) */
+#define DATA(v) NV_DATA_S(v)
+#define LENGTH(v) ((long)NV_LENGTH_S(v))
+
 struct Solver {
     Instance *inst;
     SolverConfig config;
@@ -58,7 +62,7 @@ static int take_taylor(Solver *s)
         const double *d;
         if (k > 0) fact *= k;
         if (CVodeGetDky(s->cvode, s->t_end, k, s->dky) < 0) return 1;
-        d = N_VGetArrayPointer(s->dky);
+        d = DATA(s->dky);
         for (i = 0; i < n; i++) s->taylor[k * n + i] = d[i] / fact;
     }
     s->taylor_valid = 1;
@@ -81,8 +85,6 @@ static void read_counters(Solver *s, long c[5])
  * a (x + y) for a = b and a (x - y) for a = -b, as N_VLinearSum_Serial; the fused
  * operations as the sums of products in their order. */
 
-#define DATA(v) NV_DATA_S(v)
-#define LENGTH(v) ((long)NV_LENGTH_S(v))
 
 static void fast_linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z)
 {
@@ -104,6 +106,13 @@ static void fast_scale(realtype c, N_Vector x, N_Vector z)
     double *zd = DATA(z);
     long i, n = LENGTH(x);
     for (i = 0; i < n; i++) zd[i] = c * xd[i];
+}
+
+static void fast_const(realtype c, N_Vector z)
+{
+    double *zd = DATA(z);
+    long i, n = LENGTH(z);
+    for (i = 0; i < n; i++) zd[i] = c;
 }
 
 static void fast_abs(N_Vector x, N_Vector z)
@@ -203,6 +212,7 @@ static void use_fast_ops(N_Vector v)
 {
     v->ops->nvlinearsum = fast_linear_sum;
     v->ops->nvscale = fast_scale;
+    v->ops->nvconst = fast_const;
     v->ops->nvabs = fast_abs;
     v->ops->nvinv = fast_inv;
     v->ops->nvmin = fast_min;
@@ -216,13 +226,13 @@ static void use_fast_ops(N_Vector v)
 static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *data)
 {
     Solver *s = (Solver *)data;
-    return s->config.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), s->config.user);
+    return s->config.rhs(t, DATA(y), DATA(ydot), s->config.user);
 }
 
 static int roots_adapter(realtype t, N_Vector y, realtype *g, void *data)
 {
     Solver *s = (Solver *)data;
-    return s->config.roots(t, N_VGetArrayPointer(y), g, s->config.user);
+    return s->config.roots(t, DATA(y), g, s->config.user);
 }
 
 /* ---- SOLVER_BDF_USER: a SUNLinearSolver that hands CVODE's Newton systems to the
@@ -247,7 +257,7 @@ static int user_ls_solve(SUNLinearSolver ls, SUNMatrix a, N_Vector x, N_Vector b
     Solver *s = (Solver *)ls->content;
     (void)a, (void)tol;
     N_VScale(1.0, b, x);
-    return s->config.lin_solve(N_VGetArrayPointer(x), s->config.user) ? SUNLS_PACKAGE_FAIL_REC : SUNLS_SUCCESS;
+    return s->config.lin_solve(DATA(x), s->config.user) ? SUNLS_PACKAGE_FAIL_REC : SUNLS_SUCCESS;
 }
 
 static int user_ls_free(SUNLinearSolver ls)
@@ -263,7 +273,7 @@ static int linsys_adapter(realtype t, N_Vector y, N_Vector fy, SUNMatrix a, bool
     Solver *s = (Solver *)data;
     (void)fy, (void)a, (void)jok, (void)tmp1, (void)tmp2, (void)tmp3;
     *jcur = SUNTRUE; /* the model re-evaluates its Jacobian at every setup */
-    return s->config.lin_setup(t, N_VGetArrayPointer(y), gamma, s->config.user);
+    return s->config.lin_setup(t, DATA(y), gamma, s->config.user);
 }
 
 static SUNLinearSolver user_linear_solver(Solver *s)
@@ -321,8 +331,8 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     use_fast_ops(s->y);
     use_fast_ops(s->dky);
     use_fast_ops(s->atol);
-    memcpy(N_VGetArrayPointer(s->y), y0, (size_t)config->n * sizeof(double));
-    memcpy(N_VGetArrayPointer(s->atol), config->atol, (size_t)config->n * sizeof(double));
+    memcpy(DATA(s->y), y0, (size_t)config->n * sizeof(double));
+    memcpy(DATA(s->atol), config->atol, (size_t)config->n * sizeof(double));
     s->cvode = CVodeCreate(lmm, s->context);
     if (!s->cvode) goto failed;
     if (check(s, CVodeSetErrHandlerFn(s->cvode, error_handler, s), "CVodeSetErrHandlerFn")) goto failed;
@@ -397,7 +407,7 @@ int solver_reinit(Solver *s, double t0, const double *y0)
     s->steps_toward = 0; /* a restored copy restarts too: both count alike */
     s->taylor_valid = 0;
     s->requests = 0;
-    memcpy(N_VGetArrayPointer(s->y), y0, (size_t)s->config.n * sizeof(double));
+    memcpy(DATA(s->y), y0, (size_t)s->config.n * sizeof(double));
     return check(s, CVodeReInit(s->cvode, t0, s->y), "CVodeReInit");
 }
 
@@ -448,7 +458,7 @@ int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *r
     if (check(s, flag, "CVode")) return 1;
     *t_reached = t;
     *root = flag == CV_ROOT_RETURN;
-    memcpy(y, N_VGetArrayPointer(s->y), (size_t)s->config.n * sizeof(double));
+    memcpy(y, DATA(s->y), (size_t)s->config.n * sizeof(double));
     return 0;
 }
 
@@ -479,7 +489,7 @@ int solver_state_at(Solver *s, double t, double *y)
         return 0;
     }
     if (check(s, CVodeGetDky(s->cvode, t, 0, s->dky), "CVodeGetDky")) return 1;
-    memcpy(y, N_VGetArrayPointer(s->dky), (size_t)s->config.n * sizeof(double));
+    memcpy(y, DATA(s->dky), (size_t)s->config.n * sizeof(double));
     return 0;
 }
 
