@@ -19,6 +19,13 @@
 /* CVODE's mxstep: internal steps allowed towards one target time.  CV_ONE_STEP
  * mode never counts them (every call is one step), so solver_step does. */
 #define MAX_STEPS_TOWARDS 100000L
+/* config.cache_dense: points served by CVodeGetDky within one step before the
+ * interpolant is taken over (see solver_state_at) */
+#define DENSE_DIRECT_CALLS 8
+
+/* every vector here is serial (N_VGetArrayPointer is an unoptimised call pair) */
+#define DATA(v) NV_DATA_S(v)
+#define LENGTH(v) ((long)NV_LENGTH_S(v))
 
 struct Solver {
     Instance *inst;
@@ -33,7 +40,34 @@ struct Solver {
     double toward;      /* the target of the current run of solver_step calls */
     long steps_toward;  /* steps taken towards it */
     long totals[5]; /* statistics before the last CVodeReInit, which zeroes CVODE's own */
+    /* config.cache_dense: the last step's interpolant in Taylor form about its end,
+     * y(t) = sum_k taylor[k] (t - t_end)^k, k <= order (valid while taylor_valid) */
+    int taylor_valid, order, requests;
+    double t_end, h_last, *taylor;
 };
+
+/* the Taylor coefficients of CVODE's interpolant about the end of its last step */
+static int take_taylor(Solver *s)
+{
+    int n = s->config.n, k, i;
+    double fact = 1.0;
+    realtype t_end = 0, h_last = 0;
+    if (CVodeGetLastOrder(s->cvode, &s->order) || CVodeGetCurrentTime(s->cvode, &t_end) ||
+        CVodeGetLastStep(s->cvode, &h_last))
+        return 1;
+    s->t_end = t_end;
+    s->h_last = h_last;
+    if (s->order < 1 || s->order > 12 || !(h_last > 0)) return 1; /* no step since the (re)start */
+    for (k = 0; k <= s->order; k++) {
+        const double *d;
+        if (k > 0) fact *= k;
+        if (CVodeGetDky(s->cvode, s->t_end, k, s->dky) < 0) return 1;
+        d = DATA(s->dky);
+        for (i = 0; i < n; i++) s->taylor[k * n + i] = d[i] / fact;
+    }
+    s->taylor_valid = 1;
+    return 0;
+}
 
 static void read_counters(Solver *s, long c[5])
 {
@@ -44,16 +78,161 @@ static void read_counters(Solver *s, long c[5])
     CVodeGetNumGEvals(s->cvode, &c[4]);
 }
 
+/* ---- serial vector operations for CVODE's hot loops.  The SUNDIALS libraries the
+ * FMU links are built without optimisation, so each of these costs several times
+ * what it does here for the few states of the lumped ends.  Each computes what
+ * the serial N_Vector computes, with the same rounding: a x + b y as such, except
+ * a (x + y) for a = b and a (x - y) for a = -b, as N_VLinearSum_Serial; the fused
+ * operations as the sums of products in their order. */
+
+
+static void fast_linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z)
+{
+    const double *xd = DATA(x), *yd = DATA(y);
+    double *zd = DATA(z);
+    long i, n = LENGTH(x);
+    if (a == b) {
+        for (i = 0; i < n; i++) zd[i] = a * (xd[i] + yd[i]);
+    } else if (a == -b) {
+        for (i = 0; i < n; i++) zd[i] = a * (xd[i] - yd[i]);
+    } else {
+        for (i = 0; i < n; i++) zd[i] = a * xd[i] + b * yd[i];
+    }
+}
+
+static void fast_scale(realtype c, N_Vector x, N_Vector z)
+{
+    const double *xd = DATA(x);
+    double *zd = DATA(z);
+    long i, n = LENGTH(x);
+    for (i = 0; i < n; i++) zd[i] = c * xd[i];
+}
+
+static void fast_const(realtype c, N_Vector z)
+{
+    double *zd = DATA(z);
+    long i, n = LENGTH(z);
+    for (i = 0; i < n; i++) zd[i] = c;
+}
+
+static void fast_abs(N_Vector x, N_Vector z)
+{
+    const double *xd = DATA(x);
+    double *zd = DATA(z);
+    long i, n = LENGTH(x);
+    for (i = 0; i < n; i++) zd[i] = fabs(xd[i]);
+}
+
+static void fast_inv(N_Vector x, N_Vector z)
+{
+    const double *xd = DATA(x);
+    double *zd = DATA(z);
+    long i, n = LENGTH(x);
+    for (i = 0; i < n; i++) zd[i] = 1.0 / xd[i];
+}
+
+static realtype fast_min(N_Vector x)
+{
+    const double *xd = DATA(x);
+    long i, n = LENGTH(x);
+    double m = xd[0];
+    for (i = 1; i < n; i++)
+        if (xd[i] < m) m = xd[i];
+    return m;
+}
+
+static realtype fast_wsqrsum(N_Vector x, N_Vector w)
+{
+    const double *xd = DATA(x), *wd = DATA(w);
+    long i, n = LENGTH(x);
+    double sum = 0.0;
+    for (i = 0; i < n; i++) {
+        double p = xd[i] * wd[i];
+        sum += p * p;
+    }
+    return sum;
+}
+
+static realtype fast_wrms_norm(N_Vector x, N_Vector w)
+{
+    double m = fast_wsqrsum(x, w) / (double)LENGTH(x);
+    return m <= 0 ? 0.0 : sqrt(m);
+}
+
+static int fast_linear_combination(int nvec, realtype *c, N_Vector *X, N_Vector z)
+{
+    double *zd = DATA(z);
+    long j, n = LENGTH(z);
+    int i;
+    if (nvec < 1) return -1;
+    if (nvec == 1) {
+        fast_scale(c[0], X[0], z);
+        return 0;
+    }
+    if (nvec == 2) {
+        fast_linear_sum(c[0], X[0], c[1], X[1], z);
+        return 0;
+    }
+    if (X[0] != z || c[0] != 1.0) {
+        const double *xd = DATA(X[0]);
+        for (j = 0; j < n; j++) zd[j] = c[0] * xd[j];
+    }
+    for (i = 1; i < nvec; i++) {
+        const double *xd = DATA(X[i]);
+        double ci = c[i];
+        for (j = 0; j < n; j++) zd[j] += ci * xd[j];
+    }
+    return 0;
+}
+
+static int fast_scale_add_multi(int nvec, realtype *a, N_Vector x, N_Vector *Y, N_Vector *Z)
+{
+    const double *xd = DATA(x);
+    long j, n = LENGTH(x);
+    int i;
+    if (nvec < 1) return -1;
+    for (i = 0; i < nvec; i++) {
+        const double *yd = DATA(Y[i]);
+        double *zd = DATA(Z[i]), ai = a[i];
+        for (j = 0; j < n; j++) zd[j] = ai * xd[j] + yd[j];
+    }
+    return 0;
+}
+
+static int fast_scale_vector_array(int nvec, realtype *c, N_Vector *X, N_Vector *Z)
+{
+    int i;
+    if (nvec < 1) return -1;
+    for (i = 0; i < nvec; i++) fast_scale(c[i], X[i], Z[i]);
+    return 0;
+}
+
+/* CVODE's own vectors are cloned from these and inherit the table */
+static void use_fast_ops(N_Vector v)
+{
+    v->ops->nvlinearsum = fast_linear_sum;
+    v->ops->nvscale = fast_scale;
+    v->ops->nvconst = fast_const;
+    v->ops->nvabs = fast_abs;
+    v->ops->nvinv = fast_inv;
+    v->ops->nvmin = fast_min;
+    v->ops->nvwsqrsumlocal = fast_wsqrsum;
+    v->ops->nvwrmsnorm = fast_wrms_norm;
+    v->ops->nvlinearcombination = fast_linear_combination;
+    v->ops->nvscaleaddmulti = fast_scale_add_multi;
+    v->ops->nvscalevectorarray = fast_scale_vector_array;
+}
+
 static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *data)
 {
     Solver *s = (Solver *)data;
-    return s->config.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), s->config.user);
+    return s->config.rhs(t, DATA(y), DATA(ydot), s->config.user);
 }
 
 static int roots_adapter(realtype t, N_Vector y, realtype *g, void *data)
 {
     Solver *s = (Solver *)data;
-    return s->config.roots(t, N_VGetArrayPointer(y), g, s->config.user);
+    return s->config.roots(t, DATA(y), g, s->config.user);
 }
 
 /* ---- SOLVER_BDF_USER: a SUNLinearSolver that hands CVODE's Newton systems to the
@@ -78,7 +257,7 @@ static int user_ls_solve(SUNLinearSolver ls, SUNMatrix a, N_Vector x, N_Vector b
     Solver *s = (Solver *)ls->content;
     (void)a, (void)tol;
     N_VScale(1.0, b, x);
-    return s->config.lin_solve(N_VGetArrayPointer(x), s->config.user) ? SUNLS_PACKAGE_FAIL_REC : SUNLS_SUCCESS;
+    return s->config.lin_solve(DATA(x), s->config.user) ? SUNLS_PACKAGE_FAIL_REC : SUNLS_SUCCESS;
 }
 
 static int user_ls_free(SUNLinearSolver ls)
@@ -94,7 +273,7 @@ static int linsys_adapter(realtype t, N_Vector y, N_Vector fy, SUNMatrix a, bool
     Solver *s = (Solver *)data;
     (void)fy, (void)a, (void)jok, (void)tmp1, (void)tmp2, (void)tmp3;
     *jcur = SUNTRUE; /* the model re-evaluates its Jacobian at every setup */
-    return s->config.lin_setup(t, N_VGetArrayPointer(y), gamma, s->config.user);
+    return s->config.lin_setup(t, DATA(y), gamma, s->config.user);
 }
 
 static SUNLinearSolver user_linear_solver(Solver *s)
@@ -141,12 +320,19 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     s->atol = N_VNew_Serial(config->n, s->context);
     s->dky = N_VNew_Serial(config->n, s->context);
     if (!s->y || !s->atol || !s->dky) goto failed;
+    if (config->cache_dense) {
+        s->taylor = (double *)malloc(13 * (size_t)config->n * sizeof(double));
+        if (!s->taylor) goto failed;
+    }
     /* fused vector operations: one loop per linear combination instead of a chain of
      * calls; for small systems this halves the cost of a step and of dense output
      * (CVODE's internal vectors are cloned from y and inherit it) */
     if (N_VEnableFusedOps_Serial(s->y, SUNTRUE) || N_VEnableFusedOps_Serial(s->dky, SUNTRUE)) goto failed;
-    memcpy(N_VGetArrayPointer(s->y), y0, (size_t)config->n * sizeof(double));
-    memcpy(N_VGetArrayPointer(s->atol), config->atol, (size_t)config->n * sizeof(double));
+    use_fast_ops(s->y);
+    use_fast_ops(s->dky);
+    use_fast_ops(s->atol);
+    memcpy(DATA(s->y), y0, (size_t)config->n * sizeof(double));
+    memcpy(DATA(s->atol), config->atol, (size_t)config->n * sizeof(double));
     s->cvode = CVodeCreate(lmm, s->context);
     if (!s->cvode) goto failed;
     if (check(s, CVodeSetErrHandlerFn(s->cvode, error_handler, s), "CVodeSetErrHandlerFn")) goto failed;
@@ -207,6 +393,7 @@ void solver_free(Solver *s)
     if (s->atol) N_VDestroy(s->atol);
     if (s->dky) N_VDestroy(s->dky);
     if (s->context) SUNContext_Free(&s->context);
+    free(s->taylor);
     free(s);
 }
 
@@ -218,7 +405,9 @@ int solver_reinit(Solver *s, double t0, const double *y0)
     for (i = 0; i < 5; i++) s->totals[i] += c[i];
     s->restarts++;
     s->steps_toward = 0; /* a restored copy restarts too: both count alike */
-    memcpy(N_VGetArrayPointer(s->y), y0, (size_t)s->config.n * sizeof(double));
+    s->taylor_valid = 0;
+    s->requests = 0;
+    memcpy(DATA(s->y), y0, (size_t)s->config.n * sizeof(double));
     return check(s, CVodeReInit(s->cvode, t0, s->y), "CVodeReInit");
 }
 
@@ -263,11 +452,13 @@ int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *r
     CVodeGetCurrentTime(s->cvode, &tn);
     if (nst == 0 && fabs(t_toward - tn) < 8 * DBL_EPSILON * fmax(fabs(tn), fabs(t_toward)))
         t_toward = tn + copysign(8 * DBL_EPSILON * fmax(1.0, fabs(tn)), t_toward - tn);
+    s->taylor_valid = 0;
+    s->requests = 0;
     flag = CVode(s->cvode, t_toward, s->y, &t, CV_ONE_STEP);
     if (check(s, flag, "CVode")) return 1;
     *t_reached = t;
     *root = flag == CV_ROOT_RETURN;
-    memcpy(y, N_VGetArrayPointer(s->y), (size_t)s->config.n * sizeof(double));
+    memcpy(y, DATA(s->y), (size_t)s->config.n * sizeof(double));
     return 0;
 }
 
@@ -278,8 +469,27 @@ int solver_root_info(Solver *s, int *info)
 
 int solver_state_at(Solver *s, double t, double *y)
 {
+    /* taking the polynomial costs about DENSE_DIRECT_CALLS + 2 CVodeGetDky calls: only
+     * worth it for a step that serves more points than that */
+    if (s->config.cache_dense && (s->taylor_valid || (++s->requests > DENSE_DIRECT_CALLS && !take_taylor(s)))) {
+        int n = s->config.n, k, i;
+        /* CVodeGetDky's test: t within the last step, up to roundoff */
+        double fuzz = 100 * DBL_EPSILON * (fabs(s->t_end) + s->h_last), dt = t - s->t_end;
+        if ((t - (s->t_end - s->h_last - fuzz)) * (t - (s->t_end + fuzz)) > 0) {
+            instance_log(s->inst, fmi2Error, LOG_STATUS_ERROR,
+                         "CVODE: dense output at t = %.17g outside the last step [%.17g, %.17g]", t,
+                         s->t_end - s->h_last, s->t_end);
+            return 1;
+        }
+        for (i = 0; i < n; i++) {
+            double v = s->taylor[s->order * n + i];
+            for (k = s->order - 1; k >= 0; k--) v = v * dt + s->taylor[k * n + i];
+            y[i] = v;
+        }
+        return 0;
+    }
     if (check(s, CVodeGetDky(s->cvode, t, 0, s->dky), "CVodeGetDky")) return 1;
-    memcpy(y, N_VGetArrayPointer(s->dky), (size_t)s->config.n * sizeof(double));
+    memcpy(y, DATA(s->dky), (size_t)s->config.n * sizeof(double));
     return 0;
 }
 
