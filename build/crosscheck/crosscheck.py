@@ -20,6 +20,7 @@ Usage: crosscheck.py FMU OUT [--cases cases.json]
 """
 
 import argparse
+import ctypes
 import json
 import re
 import shutil
@@ -31,6 +32,7 @@ from pathlib import Path
 import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
 
 HERE = Path(__file__).resolve().parent
 TOOL, TOOL_VERSION, PLATFORM = "Drillstring-FMU", "0.1", "linux64"
@@ -107,12 +109,29 @@ def simulate_case(fmu, case, inputs):
                         input=inputs, output=case["outputs"])
 
 
+# fmpy 0.3.32's native logger proxy keeps one global callback: simulate_fmu(logger=f)
+# leaves it pointing at f's freed ctypes thunk, and the next message an FMU sends
+# through fmpy's default callbacks jumps there (a segfault).  Point it back at a
+# callback that lives as long as the process after every run with a logger.
+_PERMANENT_LOGGER = fmi2CallbackLoggerTYPE(printLogMessage)
+
+
+def restore_fmpy_logger_proxy():
+    from fmpy.logging import addLoggerProxy
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _PERMANENT_LOGGER
+    addLoggerProxy(ctypes.byref(callbacks))
+
+
 def model_available(fmu, values):
     """Does the FMU have the model the start values select?  (Other errors stop.)"""
     messages = []
     try:
-        simulate_fmu(str(fmu), stop_time=1e-3, step_size=1e-3, start_values=values,
-                     logger=lambda env, name, status, category, message: messages.append(message.decode()))
+        try:
+            simulate_fmu(str(fmu), stop_time=1e-3, step_size=1e-3, start_values=values,
+                         logger=lambda env, name, status, category, message: messages.append(message.decode()))
+        finally:
+            restore_fmpy_logger_proxy()
     except FMICallException:
         if any("is not available in this FMU" in m for m in messages):
             return False
