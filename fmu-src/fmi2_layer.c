@@ -41,6 +41,10 @@
 
 /* A relative tolerance on the communication point: masters accumulate t += h */
 #define TIME_TOLERANCE 1e-9
+/* The FMU's clock stays within +-MAX_TIME s (31.7 years): there a double still
+ * resolves 0.12 us, finer than any model's time step (wave_sample_time >= 1 us).
+ * Beyond it grid times t0 + k dt stop advancing and the models would loop. */
+#define MAX_TIME 1e9
 
 static const char *state_name(FmiState s)
 {
@@ -392,8 +396,10 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
     LOG_CALL(inst, "fmi2SetupExperiment(toleranceDefined = %d, tolerance = %.17g, startTime = %.17g, "
              "stopTimeDefined = %d, stopTime = %.17g)",
              (int)toleranceDefined, tolerance, startTime, (int)stopTimeDefined, stopTime);
-    if (!isfinite(startTime)) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetupExperiment: startTime = %g is not finite", startTime);
+    if (!isfinite(startTime) || fabs(startTime) > MAX_TIME) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "fmi2SetupExperiment: startTime = %g s is outside the FMU's time range of +-%g s", startTime,
+                     MAX_TIME);
         return fail(inst, STATE_ERROR);
     }
     inst->tolerance = toleranceDefined && isfinite(tolerance) && tolerance > 0 ? tolerance : 0.0;
@@ -926,6 +932,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         return fmi2Error;
     }
     t_end = currentCommunicationPoint + communicationStepSize;
+    if (fabs(t_end) > MAX_TIME) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "fmi2DoStep: t + h = %.17g s is outside the FMU's time range of +-%g s", t_end, MAX_TIME);
+        return fmi2Error;
+    }
     if (!(t_end > inst->time)) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
                      "fmi2DoStep: communicationStepSize = %.17g is too small to advance from t = %.17g",

@@ -1,6 +1,6 @@
 """Findings of `make fuzz` (tests/fuzz/fuzz_fmi.c under ASan/UBSan) as regression
-tests through the FMI API; the raw fuzzer inputs are in tests/fuzz/regressions and
-replayed by `make fuzz` first.
+tests through the FMI API (the raw fuzzer inputs are in tests/fuzz/regressions and
+replayed by `make fuzz` first).
 
 1. huge-wave-history: a pipe so long (or a wave sample time so short) that the wave
    history of the DLPM needed 10^16 bytes: ASan's allocation-size-too-big, and for
@@ -39,3 +39,34 @@ def test_a_long_string_within_the_limit_still_runs():
     with Drillstring(pipe_length=2e4) as fmu:
         fmu.run(0.05)
         assert fmu.errors() == []
+
+
+# 2. huge-start-time-hang: fmi2SetupExperiment(startTime = 1e13 s), where a double
+#    resolves only 2 ms, finer model grids (wave samples every 1 ms) stop advancing and
+#    fmi2DoStep looped for ever (libFuzzer's timeout).  The FMU's clock is now kept
+#    within +-1e9 s (0.12 us resolution).
+
+@pytest.mark.parametrize("start", [1e13, -1e13, 1.5e9])
+def test_start_time_beyond_the_clock_range_is_refused(start):
+    fmu = Drillstring(initialize=False)
+    try:
+        fmu.fmu.reset()
+        assert expect_error(fmu.fmu.setupExperiment, startTime=start)
+        assert any("outside the FMU's time range of +-1e+09 s" in m for m in fmu.errors())
+    finally:
+        fmu.free()
+
+
+def test_steps_up_to_the_end_of_the_clock_range_work_and_beyond_it_are_refused():
+    fmu = Drillstring(initialize=False)
+    try:
+        t0 = 1e9 - 0.01
+        fmu.fmu.reset()
+        fmu.fmu.setupExperiment(startTime=t0)
+        fmu.time = t0
+        fmu.initialize()
+        fmu.run(t0 + 0.005, h=1e-3, outputs=["bit_speed"])
+        assert expect_error(fmu.fmu.doStep, currentCommunicationPoint=fmu.time, communicationStepSize=0.01)
+        assert any("fmi2DoStep: t + h = " in m and "outside the FMU's time range" in m for m in fmu.errors())
+    finally:
+        fmu.free()

@@ -243,6 +243,7 @@ static void project(const Fe *m, const double *f, double *out)
     for (fam = 0; fam < FAMILIES; fam++) {
         int o = m->layout.offset[fam], k = m->layout.size[fam], nf = m->modes[fam];
         double *of = out + m->mode_offset[fam];
+        if (!nf) continue; /* no modes: phi is NULL, and NULL + 0 is undefined */
         for (i = 0; i < k; i++) {
             const double *row = m->phi[fam] + (size_t)i * nf;
             double fi = f[o + i];
