@@ -281,7 +281,7 @@ static int hex_digit(char ch)
 
 /* fmuResourceLocation as a local path: file:/p, file:///p and file://localhost/p,
  * percent-decoded (RFC 8089, RFC 3986).  NULL when it is no local file URI or does
- * not decode; no resource is read yet, so the caller only warns. */
+ * not decode: the only resource is optional (start_values.csv), so the caller warns. */
 static char *resource_path(const char *uri)
 {
     const char *p = uri;
@@ -372,7 +372,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (fmuResourceLocation && !inst->resource_dir)
         instance_log(inst, fmi2Warning, LOG_STATUS_WARNING,
                      "fmi2Instantiate: fmuResourceLocation = \"%s\" is no local file URI (file:/path, "
-                     "file:///path); this FMU reads no resources, so it goes on",
+                     "file:///path); it goes on without resources (they are optional)",
                      fmuResourceLocation);
     return inst;
 }

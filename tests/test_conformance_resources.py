@@ -1,7 +1,8 @@
 """fmuResourceLocation (FMI 2.0.4 section 2.1.6): a URI per RFC 3986; for a local
 directory file:/path, file:///path or file://localhost/path, percent-encoded
-(RFC 8089).  The FMU reads no resource yet, but decodes the URI to a local path and
-keeps it in the instance (reported by fmi2Instantiate under logCalls)."""
+(RFC 8089).  The FMU decodes the URI to a local path and keeps it in the instance
+(reported by fmi2Instantiate under logCalls); its one, optional, resource is
+start_values.csv (other defaults for a package of the same binary)."""
 
 import ctypes
 import re
