@@ -40,6 +40,25 @@ class SimulationError(RuntimeError):
     """The FMU failed (an FMI call returned an error); the message carries the FMU's log."""
 
 
+# fmpy 0.3.32 keeps one process-wide logger proxy; simulate_fmu(logger=f) leaves it
+# pointing at f's ctypes thunk, freed when f goes, and the next message of any FMU
+# through fmpy's default callbacks then jumps into freed memory (a segfault).  After
+# each run the proxy is pointed back at a callback that lives as long as the process.
+_PERMANENT_LOGGER = []
+
+
+def _restore_logger_proxy():
+    import ctypes
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+    from fmpy.logging import addLoggerProxy
+
+    if not _PERMANENT_LOGGER:
+        _PERMANENT_LOGGER.append(fmi2CallbackLoggerTYPE(printLogMessage))
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _PERMANENT_LOGGER[0]
+    addLoggerProxy(ctypes.byref(callbacks))
+
+
 def default_fmu_path():
     """Path of the FMU to run: ``$DRILLSIM_FMU`` if set, else ``<repo>/dist/Drillstring.fmu``."""
     env = os.environ.get(FMU_ENV)
@@ -257,6 +276,8 @@ def simulate(start_values, stop_time=None, step_size=1e-3, output_interval=None,
         messages = [text for status, text in log if status >= 1] or [text for _, text in log[-5:]]
         detail = ("\n  FMU log: " + "\n  FMU log: ".join(messages)) if messages else ""
         raise SimulationError(f"simulation of {path.name} failed: {exc}{detail}") from exc
+    finally:
+        _restore_logger_proxy()
     if k > 1:
         rows = np.arange(0, len(result), k)
         if rows[-1] != len(result) - 1:
