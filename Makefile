@@ -89,6 +89,9 @@ soak: fmu
 # earlier findings (tests/fuzz/regressions).  A crash, sanitizer report, leak or hang
 # (-timeout) fails the target and leaves the input in $(BUILD)/fuzz/.
 FUZZ_SECONDS ?= 60
+# CI runs a fixed program instead (FUZZ_LIMIT="-seed=1 -runs=N"): the same inputs every time
+FUZZ_LIMIT ?= -max_total_time=$(FUZZ_SECONDS)
+FUZZ_TIMEOUT ?= 20
 FUZZ_BUILD := $(BUILD)/fuzz
 fuzz: setup
 	cmake -S build -B $(FUZZ_BUILD) -DFUZZ=ON -DCMAKE_C_COMPILER=clang -DFMI_HEADERS=$(FMI_HEADERS) \
@@ -97,7 +100,7 @@ fuzz: setup
 	cmake --build $(FUZZ_BUILD) -j2 --target fuzz_Drillstring
 	$(FUZZ_BUILD)/fuzz_Drillstring tests/fuzz/regressions/*
 	mkdir -p $(FUZZ_BUILD)/corpus
-	$(FUZZ_BUILD)/fuzz_Drillstring -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=2048 \
+	$(FUZZ_BUILD)/fuzz_Drillstring $(FUZZ_LIMIT) -timeout=$(FUZZ_TIMEOUT) -rss_limit_mb=2048 \
 	  -artifact_prefix=$(CURDIR)/$(FUZZ_BUILD)/ -print_final_stats=1 $(FUZZ_BUILD)/corpus tests/fuzz/regressions
 
 # fmi-sim (crates.io, Rust) for the slow importer test tests/test_importers_fmisim.py:
