@@ -89,7 +89,7 @@ soak: fmu
 # earlier findings (tests/fuzz/regressions).  A crash, sanitizer report, leak or hang
 # (-timeout) fails the target and leaves the input in $(BUILD)/fuzz/.
 FUZZ_SECONDS ?= 60
-# CI runs a fixed program instead (FUZZ_LIMIT="-seed=1 -runs=N"): the same inputs every time
+# CI sets FUZZ_LIMIT="-seed=1 -max_total_time=60" (a seeded run) and a generous FUZZ_TIMEOUT
 FUZZ_LIMIT ?= -max_total_time=$(FUZZ_SECONDS)
 FUZZ_TIMEOUT ?= 20
 FUZZ_BUILD := $(BUILD)/fuzz
