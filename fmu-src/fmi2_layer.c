@@ -98,6 +98,18 @@ void instance_log(Instance *inst, fmi2Status status, LogCategory category, const
     inst->logger(inst->environment, inst->name, status, category_name(category), message);
 }
 
+int instance_require(Instance *inst, int ok, const char *fmt, ...)
+{
+    char message[900];
+    va_list args;
+    if (ok) return 0;
+    va_start(args, fmt);
+    vsnprintf(message, sizeof message, fmt, args);
+    va_end(args);
+    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2ExitInitializationMode: %s", message);
+    return 1;
+}
+
 /* The call-sequence check: every entry point names itself and its allowed states. */
 static int bad_state(Instance *inst, const char *fn, unsigned int mask)
 {

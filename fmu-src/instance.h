@@ -86,6 +86,15 @@ void instance_log(Instance *inst, fmi2Status status, LogCategory category, const
 #endif
     ;
 
+/* A parameter check at initialization: when !ok, log the formatted message
+ * ("pipe_id = 0.13 m: must be smaller than pipe_od = 0.127 m") as an error of
+ * fmi2ExitInitializationMode; returns 1 when the check failed. */
+int instance_require(Instance *inst, int ok, const char *fmt, ...)
+#ifdef __GNUC__
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
 /* The model this instance's parameters select, or NULL (models.c: one registry per FMU) */
 const ModelOps *model_ops(const Instance *inst);
 /* "what the registry offers", for the message when model_ops returns NULL */

@@ -765,25 +765,6 @@ static double polar_moment(double od, double id) { return PI / 32.0 * (pow(od, 4
 
 static double area(double od, double id) { return PI / 4.0 * (od * od - id * id); }
 
-static int require(Instance *inst, int ok, const char *fmt, ...)
-#ifdef __GNUC__
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-
-/* log "name = value unit: must be ..." when a physical condition fails */
-static int require(Instance *inst, int ok, const char *fmt, ...)
-{
-    char message[512];
-    va_list args;
-    if (ok) return 0;
-    va_start(args, fmt);
-    vsnprintf(message, sizeof message, fmt, args);
-    va_end(args);
-    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2ExitInitializationMode: %s", message);
-    return 1;
-}
-
 /* shortest delay the waves of a line are read back over */
 static double shortest_delay(double tp, double tc) { return tc > 0 ? fmin(2 * tc, fmin(2 * tp, tp + tc)) : tp; }
 
@@ -791,26 +772,26 @@ static int dlpm_validate(Instance *inst)
 {
     int bad = 0, axial = V(inst, bit_rock_law) != BitRockLaw_imposed_wob;
     double rho = V(inst, density), G = V(inst, shear_modulus), E = V(inst, youngs_modulus), delay_min;
-    bad |= require(inst, V(inst, pipe_length) > 0, "pipe_length = %g m: must be > 0", V(inst, pipe_length));
-    bad |= require(inst, V(inst, pipe_od) > 0, "pipe_od = %g m: must be > 0", V(inst, pipe_od));
-    bad |= require(inst, V(inst, pipe_id) < V(inst, pipe_od), "pipe_id = %g m: must be smaller than pipe_od = %g m",
+    bad |= instance_require(inst, V(inst, pipe_length) > 0, "pipe_length = %g m: must be > 0", V(inst, pipe_length));
+    bad |= instance_require(inst, V(inst, pipe_od) > 0, "pipe_od = %g m: must be > 0", V(inst, pipe_od));
+    bad |= instance_require(inst, V(inst, pipe_id) < V(inst, pipe_od), "pipe_id = %g m: must be smaller than pipe_od = %g m",
                    V(inst, pipe_id), V(inst, pipe_od));
     if (V(inst, collar_length) > 0) {
-        bad |= require(inst, V(inst, collar_od) > 0, "collar_od = %g m: must be > 0", V(inst, collar_od));
-        bad |= require(inst, V(inst, collar_id) < V(inst, collar_od),
+        bad |= instance_require(inst, V(inst, collar_od) > 0, "collar_od = %g m: must be > 0", V(inst, collar_od));
+        bad |= instance_require(inst, V(inst, collar_id) < V(inst, collar_od),
                        "collar_id = %g m: must be smaller than collar_od = %g m", V(inst, collar_id), V(inst, collar_od));
     }
-    bad |= require(inst, rho > 0, "density = %g kg/m3: must be > 0", rho);
-    bad |= require(inst, G > 0, "shear_modulus = %g Pa: must be > 0", G);
-    bad |= require(inst, E > 0, "youngs_modulus = %g Pa: must be > 0", E);
-    bad |= require(inst, V(inst, bha_inertia) > 0, "bha_inertia = %g kg.m2: must be > 0", V(inst, bha_inertia));
+    bad |= instance_require(inst, rho > 0, "density = %g kg/m3: must be > 0", rho);
+    bad |= instance_require(inst, G > 0, "shear_modulus = %g Pa: must be > 0", G);
+    bad |= instance_require(inst, E > 0, "youngs_modulus = %g Pa: must be > 0", E);
+    bad |= instance_require(inst, V(inst, bha_inertia) > 0, "bha_inertia = %g kg.m2: must be > 0", V(inst, bha_inertia));
     if (V(inst, drive_mode) == DriveMode_torque)
-        bad |= require(inst, V(inst, drive_inertia) > 0, "drive_inertia = %g kg.m2: must be > 0 in torque mode",
+        bad |= instance_require(inst, V(inst, drive_inertia) > 0, "drive_inertia = %g kg.m2: must be > 0 in torque mode",
                        V(inst, drive_inertia));
     if (V(inst, friction_law) != FrictionLaw_none)
-        bad |= require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
+        bad |= instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
     if (V(inst, friction_law) == FrictionLaw_karnopp_stribeck)
-        bad |= require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0",
+        bad |= instance_require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0",
                        V(inst, karnopp_band));
     bad |= bit_rock_validate(inst);
     if (bad) return 1;
@@ -819,7 +800,7 @@ static int dlpm_validate(Instance *inst)
         delay_min = shortest_delay(V(inst, pipe_length) * ts, V(inst, collar_length) * ts);
         if (axial) delay_min = fmin(delay_min, shortest_delay(V(inst, pipe_length) * ta, V(inst, collar_length) * ta));
     }
-    return require(inst, V(inst, wave_sample_time) <= delay_min / 8,
+    return instance_require(inst, V(inst, wave_sample_time) <= delay_min / 8,
                    "wave_sample_time = %g s: must be at most 1/8 of the shortest wave delay (%g s)",
                    V(inst, wave_sample_time), delay_min / 8);
 }

@@ -122,24 +122,6 @@ typedef struct {
 
 /* ---- small helpers ------------------------------------------------------------------ */
 
-static int require(Instance *inst, int ok, const char *fmt, ...)
-#ifdef __GNUC__
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-
-static int require(Instance *inst, int ok, const char *fmt, ...)
-{
-    char message[512];
-    va_list args;
-    if (ok) return 0;
-    va_start(args, fmt);
-    vsnprintf(message, sizeof message, fmt, args);
-    va_end(args);
-    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2ExitInitializationMode: %s", message);
-    return 1;
-}
-
 static double *zeros(size_t n) { return (double *)calloc(n ? n : 1, sizeof(double)); }
 
 static int family_of(int local) { return local == FE_U ? FAMILY_AXIAL : local == FE_PHI ? FAMILY_TORSION : FAMILY_BENDING; }
@@ -1153,36 +1135,36 @@ static int fe_validate(Instance *inst)
 {
     int bad = 0, s;
     double length = V(inst, pipe_length) + V(inst, collar_length);
-    bad |= require(inst, V(inst, pipe_length) > 0, "pipe_length = %g m: must be > 0", V(inst, pipe_length));
-    bad |= require(inst, V(inst, pipe_od) > 0, "pipe_od = %g m: must be > 0", V(inst, pipe_od));
-    bad |= require(inst, V(inst, pipe_id) < V(inst, pipe_od), "pipe_id = %g m: must be smaller than pipe_od = %g m",
+    bad |= instance_require(inst, V(inst, pipe_length) > 0, "pipe_length = %g m: must be > 0", V(inst, pipe_length));
+    bad |= instance_require(inst, V(inst, pipe_od) > 0, "pipe_od = %g m: must be > 0", V(inst, pipe_od));
+    bad |= instance_require(inst, V(inst, pipe_id) < V(inst, pipe_od), "pipe_id = %g m: must be smaller than pipe_od = %g m",
                    V(inst, pipe_id), V(inst, pipe_od));
     if (V(inst, collar_length) > 0) {
-        bad |= require(inst, V(inst, collar_od) > 0, "collar_od = %g m: must be > 0", V(inst, collar_od));
-        bad |= require(inst, V(inst, collar_id) < V(inst, collar_od),
+        bad |= instance_require(inst, V(inst, collar_od) > 0, "collar_od = %g m: must be > 0", V(inst, collar_od));
+        bad |= instance_require(inst, V(inst, collar_id) < V(inst, collar_od),
                        "collar_id = %g m: must be smaller than collar_od = %g m", V(inst, collar_id), V(inst, collar_od));
-        bad |= require(inst, V(inst, fe_collar_elements) >= 1,
+        bad |= instance_require(inst, V(inst, fe_collar_elements) >= 1,
                        "fe_collar_elements = %g: must be >= 1 when collar_length = %g m > 0",
                        V(inst, fe_collar_elements), V(inst, collar_length));
     }
-    bad |= require(inst, V(inst, density) > 0, "density = %g kg/m3: must be > 0", V(inst, density));
-    bad |= require(inst, V(inst, shear_modulus) > 0, "shear_modulus = %g Pa: must be > 0", V(inst, shear_modulus));
-    bad |= require(inst, V(inst, youngs_modulus) > 0, "youngs_modulus = %g Pa: must be > 0", V(inst, youngs_modulus));
+    bad |= instance_require(inst, V(inst, density) > 0, "density = %g kg/m3: must be > 0", V(inst, density));
+    bad |= instance_require(inst, V(inst, shear_modulus) > 0, "shear_modulus = %g Pa: must be > 0", V(inst, shear_modulus));
+    bad |= instance_require(inst, V(inst, youngs_modulus) > 0, "youngs_modulus = %g Pa: must be > 0", V(inst, youngs_modulus));
     if (V(inst, drive_mode) == DriveMode_torque)
-        bad |= require(inst, V(inst, drive_inertia) > 0, "drive_inertia = %g kg.m2: must be > 0 in torque mode",
+        bad |= instance_require(inst, V(inst, drive_inertia) > 0, "drive_inertia = %g kg.m2: must be > 0 in torque mode",
                        V(inst, drive_inertia));
     if (V(inst, friction_law) != FrictionLaw_none)
-        bad |= require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
+        bad |= instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
     if (V(inst, friction_law) == FrictionLaw_karnopp_stribeck)
-        bad |= require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0", V(inst, karnopp_band));
+        bad |= instance_require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0", V(inst, karnopp_band));
     for (s = 0; s < MAX_STABILIZERS; s++) {
         double h = inst->values[VR_stabilizer_1_height + s];
-        bad |= require(inst, h < length, "stabilizer_%d_height = %g m: must be below the string length %g m", s + 1,
+        bad |= instance_require(inst, h < length, "stabilizer_%d_height = %g m: must be below the string length %g m", s + 1,
                        h, length);
     }
     {
         int ne = (int)V(inst, fe_pipe_elements) + (V(inst, collar_length) > 0 ? (int)V(inst, fe_collar_elements) : 0);
-        bad |= require(inst, V(inst, fe_modes) <= ne,
+        bad |= instance_require(inst, V(inst, fe_modes) <= ne,
                        "fe_modes = %g: must be at most the number of elements (%d), the number of axial modes",
                        V(inst, fe_modes), ne);
     }

@@ -556,24 +556,6 @@ static int lumped_restore(Instance *inst, void *model, Reader *r)
 
 /* ---- set-up ------------------------------------------------------------------------- */
 
-static int require(Instance *inst, int ok, const char *fmt, ...)
-#ifdef __GNUC__
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-
-static int require(Instance *inst, int ok, const char *fmt, ...)
-{
-    char message[512];
-    va_list args;
-    if (ok) return 0;
-    va_start(args, fmt);
-    vsnprintf(message, sizeof message, fmt, args);
-    va_end(args);
-    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2ExitInitializationMode: %s", message);
-    return 1;
-}
-
 static int chain_length(const Instance *inst)
 {
     int n = 0;
@@ -585,18 +567,18 @@ static int lumped_validate(Instance *inst)
 {
     int bad = 0, n = chain_length(inst), i;
     int speed_mode = V(inst, drive_mode) == DriveMode_speed;
-    bad |= require(inst, n >= (speed_mode ? 2 : 1),
+    bad |= instance_require(inst, n >= (speed_mode ? 2 : 1),
                    "lumped_inertia_%d = %g kg.m2: the chain needs %s (the first zero inertia ends it)", n + 1,
                    n < MAX_DISCS ? inst->values[VR_lumped_inertia_1 + n] : 0.0,
                    speed_mode ? "a driven disc and a bit disc in speed mode" : "at least one disc");
     for (i = 0; i + 1 < n; i++)
-        bad |= require(inst, inst->values[VR_lumped_stiffness_1 + i] > 0,
+        bad |= instance_require(inst, inst->values[VR_lumped_stiffness_1 + i] > 0,
                        "lumped_stiffness_%d = %g N.m/rad: must be > 0 between discs %d and %d of the chain", i + 1,
                        inst->values[VR_lumped_stiffness_1 + i], i + 1, i + 2);
     if (V(inst, friction_law) != FrictionLaw_none || V(inst, bit_rock_law) == BitRockLaw_rgd)
-        bad |= require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
+        bad |= instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
     if (V(inst, friction_law) == FrictionLaw_karnopp_stribeck)
-        bad |= require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0",
+        bad |= instance_require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0",
                        V(inst, karnopp_band));
     bad |= bit_rock_validate(inst);
     return bad;

@@ -28,37 +28,19 @@ static double clamp(double x, double lo, double hi) { return x < lo ? lo : x > h
 
 static double torque_limit(const Instance *inst) { return V(inst, gear_ratio) * V(inst, motor_torque_limit); }
 
-static int require(Instance *inst, int ok, const char *fmt, ...)
-#ifdef __GNUC__
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-
-static int require(Instance *inst, int ok, const char *fmt, ...)
-{
-    char message[512];
-    va_list args;
-    if (ok) return 0;
-    va_start(args, fmt);
-    vsnprintf(message, sizeof message, fmt, args);
-    va_end(args);
-    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2ExitInitializationMode: %s", message);
-    return 1;
-}
-
 static int topdrive_validate(Instance *inst)
 {
     int bad = 0;
-    bad |= require(inst, V(inst, gear_ratio) > 0, "gear_ratio = %g: must be > 0", V(inst, gear_ratio));
-    bad |= require(inst, V(inst, motor_torque_limit) > 0, "motor_torque_limit = %g N.m: must be > 0",
+    bad |= instance_require(inst, V(inst, gear_ratio) > 0, "gear_ratio = %g: must be > 0", V(inst, gear_ratio));
+    bad |= instance_require(inst, V(inst, motor_torque_limit) > 0, "motor_torque_limit = %g N.m: must be > 0",
                    V(inst, motor_torque_limit));
-    bad |= require(inst, V(inst, motor_torque_rate_limit) > 0, "motor_torque_rate_limit = %g N.m/s: must be > 0",
+    bad |= instance_require(inst, V(inst, motor_torque_rate_limit) > 0, "motor_torque_rate_limit = %g N.m/s: must be > 0",
                    V(inst, motor_torque_rate_limit));
-    bad |= require(inst, V(inst, table_inertia) + V(inst, gear_ratio) * V(inst, gear_ratio) * V(inst, motor_inertia) > 0,
+    bad |= instance_require(inst, V(inst, table_inertia) + V(inst, gear_ratio) * V(inst, gear_ratio) * V(inst, motor_inertia) > 0,
                    "table_inertia = %g kg.m2 with motor_inertia = %g kg.m2: the referred inertia must be > 0",
                    V(inst, table_inertia), V(inst, motor_inertia));
     if (V(inst, controller) == ControllerKind_z_torque)
-        bad |= require(inst, V(inst, impedance) > 0, "impedance = %g N.m.s/rad: must be > 0 for z_torque",
+        bad |= instance_require(inst, V(inst, impedance) > 0, "impedance = %g N.m.s/rad: must be > 0 for z_torque",
                        V(inst, impedance));
     return bad;
 }
