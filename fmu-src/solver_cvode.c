@@ -2,6 +2,7 @@
  * solver; freeing goes the other way (solver before the vectors it wraps). */
 #include <float.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -19,19 +20,22 @@
 /* CVODE's mxstep: internal steps allowed towards one target time.  CV_ONE_STEP
  * mode never counts them (every call is one step), so solver_step does. */
 #define MAX_STEPS_TOWARDS 100000L
-/* config.cache_dense: points served by CVodeGetDky within one step before the
- * interpolant is taken over (see solver_state_at) */
-#define DENSE_DIRECT_CALLS 8
+/* Nordsieck arrays hold at most q + 1 = 13 vectors (Adams order 12) */
+#define MAX_NORDSIECK 13
 
 /* every vector here is serial (N_VGetArrayPointer is an unoptimised call pair) */
 #define DATA(v) NV_DATA_S(v)
 #define LENGTH(v) ((long)NV_LENGTH_S(v))
+
+typedef struct DkyStorage DkyStorage;
 
 struct Solver {
     Instance *inst;
     SolverConfig config;
     SUNContext context;
     N_Vector y, atol, dky;
+    DkyStorage *dky_storage;  /* dky's data */
+    double *scratch;          /* n values */
     void *cvode;
     SUNMatrix matrix;
     SUNLinearSolver linear;
@@ -40,34 +44,14 @@ struct Solver {
     double toward;      /* the target of the current run of solver_step calls */
     long steps_toward;  /* steps taken towards it */
     long totals[5]; /* statistics before the last CVodeReInit, which zeroes CVODE's own */
-    /* config.cache_dense: the last step's interpolant in Taylor form about its end,
-     * y(t) = sum_k taylor[k] (t - t_end)^k, k <= order (valid while taylor_valid) */
-    int taylor_valid, order, requests;
-    double t_end, h_last, *taylor;
+    /* config.cache_dense: the Nordsieck array of the last step, y(t) = sum_j zn[j] s^j,
+     * s = (t - tn)/h (see solver_state_at); valid while nordsieck_q > 0 */
+    int nordsieck_q, capture_n, capture_failed;
+    double nordsieck_tn, nordsieck_h, nordsieck_hu;
+    const double *nordsieck[MAX_NORDSIECK]; /* data of zn[0..q] */
+    N_Vector capture_x[MAX_NORDSIECK];
+    double capture_c[MAX_NORDSIECK];
 };
-
-/* the Taylor coefficients of CVODE's interpolant about the end of its last step */
-static int take_taylor(Solver *s)
-{
-    int n = s->config.n, k, i;
-    double fact = 1.0;
-    realtype t_end = 0, h_last = 0;
-    if (CVodeGetLastOrder(s->cvode, &s->order) || CVodeGetCurrentTime(s->cvode, &t_end) ||
-        CVodeGetLastStep(s->cvode, &h_last))
-        return 1;
-    s->t_end = t_end;
-    s->h_last = h_last;
-    if (s->order < 1 || s->order > 12 || !(h_last > 0)) return 1; /* no step since the (re)start */
-    for (k = 0; k <= s->order; k++) {
-        const double *d;
-        if (k > 0) fact *= k;
-        if (CVodeGetDky(s->cvode, s->t_end, k, s->dky) < 0) return 1;
-        d = DATA(s->dky);
-        for (i = 0; i < n; i++) s->taylor[k * n + i] = d[i] / fact;
-    }
-    s->taylor_valid = 1;
-    return 0;
-}
 
 static void read_counters(Solver *s, long c[5])
 {
@@ -207,6 +191,84 @@ static int fast_scale_vector_array(int nvec, realtype *c, N_Vector *X, N_Vector 
     return 0;
 }
 
+/* ---- config.cache_dense.  CVodeGetDky (k = 0) sums the Nordsieck array,
+ * y(t) = sum_j zn[j] s^j with s = (t - tn)/h, in one N_VLinearCombination into its
+ * output vector.  The output vector dky carries its own linear combination, which
+ * notes the vectors and coefficients of that sum; further points within the same
+ * step are then summed here, a few flops instead of CVodeGetDky's unoptimised
+ * bookkeeping.  Every capture is checked against CVodeGetDky's own result, and
+ * anything unexpected falls back to CVodeGetDky for good. */
+
+/* dky's data lives behind a pointer to its solver, so its operations find it */
+struct DkyStorage {
+    Solver *owner;
+    double data[];
+};
+
+static Solver *dky_owner(N_Vector z)
+{
+    return ((DkyStorage *)(void *)((char *)DATA(z) - offsetof(DkyStorage, data)))->owner;
+}
+
+static int dky_linear_combination(int nvec, realtype *c, N_Vector *X, N_Vector z)
+{
+    Solver *s = dky_owner(z);
+    if (nvec >= 1 && nvec <= MAX_NORDSIECK) {
+        memcpy(s->capture_x, X, (size_t)nvec * sizeof *X);
+        memcpy(s->capture_c, c, (size_t)nvec * sizeof *c);
+        s->capture_n = nvec;
+    } else {
+        s->capture_n = 0;
+    }
+    return fast_linear_combination(nvec, c, X, z);
+}
+
+/* sum_j zn[j] s^j by Horner */
+static void nordsieck_sum(const Solver *s, double t, double *restrict y)
+{
+    const double *const *z = s->nordsieck;
+    int n = s->config.n, q = s->nordsieck_q, i, j;
+    double x = (t - s->nordsieck_tn) / s->nordsieck_h;
+    for (i = 0; i < n; i++) {
+        double v = z[q][i];
+        for (j = q - 1; j >= 0; j--) v = v * x + z[j][i];
+        y[i] = v;
+    }
+}
+
+/* After CVodeGetDky(t, 0) into dky: take the Nordsieck array from the sum it made
+ * (X[i] = zn[q - i], c[i] = s^(q - i)), if it is that sum and agrees with it. */
+static void take_nordsieck(Solver *s, double t)
+{
+    int q = s->capture_n - 1, n = s->config.n, i, j;
+    realtype tn = 0, hu = 0;
+    double x, *y = s->scratch;
+    s->nordsieck_q = 0;
+    if (q < 1 || s->capture_c[q] != 1.0 || CVodeGetCurrentTime(s->cvode, &tn) ||
+        CVodeGetLastStep(s->cvode, &hu))
+        return;
+    x = s->capture_c[q - 1];
+    if (x == 0.0 || !(hu > 0)) return; /* t = tn: s does not give h; the next point will */
+    for (j = 0; j <= q; j++) s->nordsieck[j] = DATA(s->capture_x[q - j]);
+    s->nordsieck_q = q;
+    s->nordsieck_tn = tn;
+    s->nordsieck_h = (t - tn) / x;
+    s->nordsieck_hu = hu;
+    nordsieck_sum(s, t, y);
+    for (i = 0; i < n; i++) {
+        double bound = 0.0, d = DATA(s->dky)[i];
+        for (j = 0; j <= q; j++) bound += fabs(s->capture_c[j] * DATA(s->capture_x[j])[i]);
+        if (!(fabs(y[i] - d) <= 64 * DBL_EPSILON * bound + DBL_MIN)) {
+            instance_log(s->inst, fmi2OK, LOG_SOLVER,
+                         "CVODE: dense output from the Nordsieck array disagrees with CVodeGetDky at t = %.17g "
+                         "(%.17g vs %.17g): CVodeGetDky from now on", t, y[i], d);
+            s->capture_failed = 1;
+            s->nordsieck_q = 0;
+            return;
+        }
+    }
+}
+
 /* CVODE's own vectors are cloned from these and inherit the table */
 static void use_fast_ops(N_Vector v)
 {
@@ -318,18 +380,20 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     if (SUNContext_Create(NULL, &s->context)) goto failed;
     s->y = N_VNew_Serial(config->n, s->context);
     s->atol = N_VNew_Serial(config->n, s->context);
-    s->dky = N_VNew_Serial(config->n, s->context);
+    s->dky_storage = (DkyStorage *)malloc(sizeof(DkyStorage) + (size_t)config->n * sizeof(double));
+    if (!s->dky_storage) goto failed;
+    s->dky_storage->owner = s;
+    s->scratch = (double *)malloc((size_t)config->n * sizeof(double));
+    if (!s->scratch) goto failed;
+    s->dky = N_VMake_Serial(config->n, s->dky_storage->data, s->context);
     if (!s->y || !s->atol || !s->dky) goto failed;
-    if (config->cache_dense) {
-        s->taylor = (double *)malloc(13 * (size_t)config->n * sizeof(double));
-        if (!s->taylor) goto failed;
-    }
     /* fused vector operations: one loop per linear combination instead of a chain of
      * calls; for small systems this halves the cost of a step and of dense output
      * (CVODE's internal vectors are cloned from y and inherit it) */
     if (N_VEnableFusedOps_Serial(s->y, SUNTRUE) || N_VEnableFusedOps_Serial(s->dky, SUNTRUE)) goto failed;
     use_fast_ops(s->y);
     use_fast_ops(s->dky);
+    if (config->cache_dense) s->dky->ops->nvlinearcombination = dky_linear_combination;
     use_fast_ops(s->atol);
     memcpy(DATA(s->y), y0, (size_t)config->n * sizeof(double));
     memcpy(DATA(s->atol), config->atol, (size_t)config->n * sizeof(double));
@@ -393,7 +457,8 @@ void solver_free(Solver *s)
     if (s->atol) N_VDestroy(s->atol);
     if (s->dky) N_VDestroy(s->dky);
     if (s->context) SUNContext_Free(&s->context);
-    free(s->taylor);
+    free(s->dky_storage);
+    free(s->scratch);
     free(s);
 }
 
@@ -405,8 +470,7 @@ int solver_reinit(Solver *s, double t0, const double *y0)
     for (i = 0; i < 5; i++) s->totals[i] += c[i];
     s->restarts++;
     s->steps_toward = 0; /* a restored copy restarts too: both count alike */
-    s->taylor_valid = 0;
-    s->requests = 0;
+    s->nordsieck_q = 0;
     memcpy(DATA(s->y), y0, (size_t)s->config.n * sizeof(double));
     return check(s, CVodeReInit(s->cvode, t0, s->y), "CVodeReInit");
 }
@@ -452,8 +516,7 @@ int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *r
     CVodeGetCurrentTime(s->cvode, &tn);
     if (nst == 0 && fabs(t_toward - tn) < 8 * DBL_EPSILON * fmax(fabs(tn), fabs(t_toward)))
         t_toward = tn + copysign(8 * DBL_EPSILON * fmax(1.0, fabs(tn)), t_toward - tn);
-    s->taylor_valid = 0;
-    s->requests = 0;
+    s->nordsieck_q = 0;
     flag = CVode(s->cvode, t_toward, s->y, &t, CV_ONE_STEP);
     if (check(s, flag, "CVode")) return 1;
     *t_reached = t;
@@ -469,27 +532,21 @@ int solver_root_info(Solver *s, int *info)
 
 int solver_state_at(Solver *s, double t, double *y)
 {
-    /* taking the polynomial costs about DENSE_DIRECT_CALLS + 2 CVodeGetDky calls: only
-     * worth it for a step that serves more points than that */
-    if (s->config.cache_dense && (s->taylor_valid || (++s->requests > DENSE_DIRECT_CALLS && !take_taylor(s)))) {
-        int n = s->config.n, k, i;
+    if (s->nordsieck_q > 0) {
         /* CVodeGetDky's test: t within the last step, up to roundoff */
-        double fuzz = 100 * DBL_EPSILON * (fabs(s->t_end) + s->h_last), dt = t - s->t_end;
-        if ((t - (s->t_end - s->h_last - fuzz)) * (t - (s->t_end + fuzz)) > 0) {
+        double tn = s->nordsieck_tn, hu = s->nordsieck_hu, fuzz = 100 * DBL_EPSILON * (fabs(tn) + hu);
+        if ((t - (tn - hu - fuzz)) * (t - (tn + fuzz)) > 0) {
             instance_log(s->inst, fmi2Error, LOG_STATUS_ERROR,
-                         "CVODE: dense output at t = %.17g outside the last step [%.17g, %.17g]", t,
-                         s->t_end - s->h_last, s->t_end);
+                         "CVODE: dense output at t = %.17g outside the last step [%.17g, %.17g]", t, tn - hu, tn);
             return 1;
         }
-        for (i = 0; i < n; i++) {
-            double v = s->taylor[s->order * n + i];
-            for (k = s->order - 1; k >= 0; k--) v = v * dt + s->taylor[k * n + i];
-            y[i] = v;
-        }
+        nordsieck_sum(s, t, y);
         return 0;
     }
+    s->capture_n = 0;
     if (check(s, CVodeGetDky(s->cvode, t, 0, s->dky), "CVodeGetDky")) return 1;
     memcpy(y, DATA(s->dky), (size_t)s->config.n * sizeof(double));
+    if (s->config.cache_dense && !s->capture_failed) take_nordsieck(s, t);
     return 0;
 }
 
