@@ -6,6 +6,13 @@ build_driver), repeated interleaved, medians reported.
 
 Targets: lumped 3-DOF >= 5000x real time, axial-torsional DLPM >= 1000x.
 
+Where the time goes, per case: CVODE's statistics (steps and restarts per
+simulated second, from the FMU's logSolver message) and the same run at 100 ms
+communication steps, where the per-communication-point work (dense output at the
+point, outputs, the FMI calls) all but vanishes: that factor bounds what any
+saving outside the integration can reach (the DLPM still samples its waves and
+the depth record every wave_sample_time, part of its model).
+
 Writes _build/bench/axial_results.md and _build/bench/axial_results.json.
 Exit codes: 0 measured (targets met or not), 1 a target missed and --strict,
 2 missing inputs or a failed run.
@@ -15,6 +22,7 @@ import argparse
 import json
 import math
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -67,13 +75,24 @@ def driver_args(var, enums, params):
     return out
 
 
-def run_case(exe, so, fmu_dir, var, enums, params, stop, step):
+STATISTICS = re.compile(r"CVODE statistics \(\w+, (\d+) states\): (\d+) steps, (\d+) right-hand-side evaluations, "
+                        r"(\d+) error test failures, .* (\d+) restarts")
+
+
+def run_case(exe, so, fmu_dir, var, enums, params, stop, step, log=False):
     cmd = [str(exe), str(so), str(fmu_dir), "--stop", repr(stop), "--step", repr(step),
            "--output", str(var["bit_speed"].valueReference)] + driver_args(var, enums, params)
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    r = subprocess.run(cmd + (["--log"] if log else []), capture_output=True, text=True)
     if r.returncode != 0:
         raise BenchError(f"fmu_driver failed (exit {r.returncode}):\n" + " ".join(cmd) + "\n" + r.stderr[-2000:])
-    return json.loads(r.stdout.strip().splitlines()[-1])
+    result = json.loads(r.stdout.strip().splitlines()[-1])
+    if log:
+        m = STATISTICS.search(r.stdout + r.stderr)
+        if not m:
+            raise BenchError("no CVODE statistics in the log of:\n" + " ".join(cmd))
+        states, steps, rhs, fails, restarts = (int(g) for g in m.groups())
+        result.update(states=states, cvode_steps=steps, rhs_evals=rhs, error_test_failures=fails, restarts=restarts)
+    return result
 
 
 def main():
@@ -95,11 +114,15 @@ def main():
     exe = build_driver()
     cases = axial_cases()
     runs = {name: [] for name, _, _ in cases}
+    coarse = {name: [] for name, _, _ in cases}
+    stats = {name: run_case(exe, so.resolve(), args.fmu_dir, var, enums, params, args.stop, args.step, log=True)
+             for name, _, params in cases}
     load_start = os.getloadavg()
     for i in range(args.repeat):
         print(f"repeat {i + 1}/{args.repeat}", flush=True)
         for name, _, params in cases:
             runs[name].append(run_case(exe, so.resolve(), args.fmu_dir, var, enums, params, args.stop, args.step))
+            coarse[name].append(run_case(exe, so.resolve(), args.fmu_dir, var, enums, params, args.stop, 0.1))
     rows, missed = [], []
     for name, key, params in cases:
         st = runs[name]
@@ -109,7 +132,10 @@ def main():
                "p50_us": statistics.median(s["p50_us"] for s in st),
                "p99_us": statistics.median(s["p99_us"] for s in st),
                "max_us": statistics.median(s["max_us"] for s in st),
-               "met": rtf >= TARGETS[key], "params": params, "runs": st}
+               "met": rtf >= TARGETS[key], "params": params, "runs": st,
+               "rtf_100ms": statistics.median(s["realtime_factor"] for s in coarse[name]),
+               "steps_per_s": stats[name]["cvode_steps"] / args.stop,
+               "restarts_per_s": stats[name]["restarts"] / args.stop, "statistics": stats[name]}
         rows.append(row)
         if not row["met"] and "comparison" not in name:
             missed.append(name)
@@ -117,12 +143,14 @@ def main():
              f"{args.stop:g} s simulated per run, median of {args.repeat} interleaved repeats; "
              f"load average {load_start[0]:.2f} at the start, {os.getloadavg()[0]:.2f} at the end "
              f"({os.cpu_count()} cores).", "",
-             "| case | realtime factor | target | met | mean / p50 / p99 / max step [us] |",
-             "|---|---|---|---|---|"]
+             "| case | realtime factor | target | met | mean / p50 / p99 / max step [us] "
+             "| CVODE steps / restarts per s | at 100 ms steps |",
+             "|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['case']} | {r['rtf']:.0f}x | >= {r['target_x']:.0f}x | "
                      f"{'yes' if r['met'] else 'no'} | {r['mean_us']:.2f} / {r['p50_us']:.2f} / "
-                     f"{r['p99_us']:.2f} / {r['max_us']:.0f} |")
+                     f"{r['p99_us']:.2f} / {r['max_us']:.0f} | {r['steps_per_s']:.0f} / {r['restarts_per_s']:.1f} "
+                     f"| {r['rtf_100ms']:.0f}x |")
     text = "\n".join(lines) + "\n"
     BUILD.mkdir(parents=True, exist_ok=True)
     (BUILD / "axial_results.md").write_text(text)
