@@ -47,7 +47,8 @@ class SimulationError(RuntimeError):
 _PERMANENT_LOGGER = []
 
 
-def _restore_logger_proxy():
+def restore_logger_proxy():
+    """Point fmpy's process-wide logger proxy at a callback that never goes away."""
     import ctypes
     from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
     from fmpy.logging import addLoggerProxy
@@ -277,7 +278,7 @@ def simulate(start_values, stop_time=None, step_size=1e-3, output_interval=None,
         detail = ("\n  FMU log: " + "\n  FMU log: ".join(messages)) if messages else ""
         raise SimulationError(f"simulation of {path.name} failed: {exc}{detail}") from exc
     finally:
-        _restore_logger_proxy()
+        restore_logger_proxy()
     if k > 1:
         rows = np.arange(0, len(result), k)
         if rows[-1] != len(result) - 1:
