@@ -67,6 +67,78 @@ def test_bisection_ends_within_half_a_tolerance_of_a_known_threshold(monkeypatch
             assert int(row["runs"]) == expected_runs
 
 
+def _window_study(scan):
+    return spec_of(f"""
+[base]
+stop_time = 90.0
+step_size = 0.002
+transient = 60.0
+[base.start_values]
+initial_state = "rest"
+[axes]
+stribeck_decay = [0.9]
+[critical_speed]
+unit = "rpm"
+low = 20.0
+high = 400.0
+tolerance = 2.0
+scan = {scan}
+""")
+
+
+def _window_sticks(calls):
+    """A stand-in 'sticks': sticking below 50 rpm and again in (120, 200) rpm."""
+    def fake_sticks(package, base, overrides, settings, value):
+        calls.append(value)
+        return value < 50.0 or 120.0 < value < 200.0
+    return fake_sticks
+
+
+def _run_rows(spec, tmp_path):
+    s = cs.run_critical_speed(spec, tmp_path, package(), ExecutorSpec(workers=0),
+                              progress=False, plots=False)
+    with open(s["csv"], newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_plain_bisection_misses_a_sticking_window_and_a_scan_finds_its_top(monkeypatch, tmp_path):
+    """Sticking below 50 rpm and again in (120, 200) rpm: plain bisection (scan = 0) closes in
+    on the lower switch (its first midpoint, 210 rpm, runs smoothly), a scan of 9 speeds
+    (spacing 47.5 rpm, 162.5 rpm sticks) brackets the window's top: 200 rpm within tolerance/2,
+    with 3 switches along the scan and 9 + ceil(log2(47.5 / 2)) runs."""
+    calls = []
+    monkeypatch.setattr(cs, "sticks", _window_sticks(calls))
+    (plain,) = _run_rows(_window_study(0), tmp_path / "plain")
+    assert plain["status"] == "ok" and abs(float(plain["critical_speed [rpm]"]) - 50.0) <= 1.0
+    assert "scan_switches" not in plain
+    calls.clear()
+    (scanned,) = _run_rows(_window_study(9), tmp_path / "scan")
+    assert scanned["status"] == "ok"
+    assert abs(float(scanned["critical_speed [rpm]"]) - 200.0) <= 1.0
+    assert float(scanned["highest_sticking [rpm]"]) < 200.0 <= float(scanned["lowest_smooth [rpm]"])
+    assert int(scanned["scan_switches"]) == 3
+    assert int(scanned["runs"]) == len(calls) == 9 + math.ceil(math.log2(47.5 / 2.0))
+
+
+@pytest.mark.parametrize("threshold", [57.3, 399.0])
+def test_scan_agrees_with_bisection_on_a_single_switch(monkeypatch, tmp_path, threshold):
+    """One switch: the scanned search ends within tolerance/2 of it, as bisection does, with
+    one switch counted; at 399 rpm the switch lies in the scan's last interval."""
+    monkeypatch.setattr(cs, "sticks", lambda package, base, overrides, settings, value: value < threshold)
+    (row,) = _run_rows(_window_study(5), tmp_path)
+    assert row["status"] == "ok" and abs(float(row["critical_speed [rpm]"]) - threshold) <= 1.0
+    assert int(row["scan_switches"]) == 1
+
+
+@pytest.mark.parametrize("scan", ["1", "-3", "2.5", "true", '"8"'])
+def test_a_bad_scan_is_refused_by_name(scan):
+    with pytest.raises(Exception) as err:
+        spec = _window_study(scan)
+        cs.critical_speed_settings(spec)
+    message = str(err.value).lower()
+    assert "scan" in message and scan.strip('"').lower() in message
+
+
 @pytest.fixture(scope="module")
 def small_study(tmp_path_factory):
     """examples/sweeps/critical_speed_small.toml through the CLI on two local workers."""

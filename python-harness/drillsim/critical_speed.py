@@ -9,6 +9,7 @@ The sweep file's ``[critical_speed]`` table states the search::
     high = 400.0                # ... and not here
     tolerance = 2.0             # bisection ends when the bracket is this narrow
     stuck_threshold = 0.0       # 'sticks' = stuck fraction after the transient > this
+    scan = 0                    # optional: first this many speeds evenly from low to high
 
     [critical_speed.plots]      # optional; default: first axis against each other axis
     surfaces = [["stribeck_decay", "wob_setpoint"], ["stribeck_decay", "mu_static - mu_coulomb"]]
@@ -23,6 +24,16 @@ between the bounds; with ``stuck_threshold = 0`` a run stops at the first stuck
 sample after the transient).  Combinations that do not stick at ``low`` get
 status 'below_range', those that still stick at ``high`` 'above_range' (and a
 NaN critical speed).
+
+Plain bisection cannot see a sticking window: a combination that sticks at
+low speed, runs smoothly above it and sticks again further up is reported at
+whichever switch the bisection happens to close in on.  ``scan = N`` (N >= 2)
+first simulates N speeds evenly from ``low`` to ``high`` and bisects between
+the highest one that sticks and the next one up, so the result is the speed
+above which no scanned speed sticks; the column ``scan_switches`` counts the
+changes between sticking and smooth along the scan (1: one switch, more: a
+window, or a scan too coarse to tell).  Windows narrower than the scan's
+spacing can still be missed.
 
 Outputs: ``DIR/critical_speed.csv`` (one row per combination),
 ``DIR/critical_speed_interaction.png`` (interaction plot in the style of the
@@ -49,7 +60,7 @@ __all__ = ["CriticalSpeedSettings", "critical_speed_settings", "critical_point",
            "plot_critical_speed"]
 
 _KEYS = {"parameter": "FMU variable", "unit": "text", "low": "number", "high": "number",
-         "tolerance": "number", "stuck_threshold": "number", "plots": "table"}
+         "tolerance": "number", "stuck_threshold": "number", "scan": "integer", "plots": "table"}
 _PLOT_KEYS = {"surfaces": "list of [x, y] pairs"}
 
 
@@ -95,6 +106,9 @@ def critical_speed_settings(spec):
     threshold = _number(table.get("stuck_threshold", 0.0), f"{where} stuck_threshold")
     if not 0 <= threshold < 1:
         raise SweepError(f"{where} stuck_threshold = {threshold} must be in [0, 1)")
+    scan = table.get("scan", 0)
+    if isinstance(scan, bool) or not isinstance(scan, int) or scan < 0 or scan == 1:
+        raise SweepError(f"{where} scan = {scan!r} must be 0 (bisection only) or an integer >= 2")
     plots = table.get("plots", {})
     _check_keys(plots, _PLOT_KEYS, f"{where}.plots")
     surfaces = plots.get("surfaces")
@@ -115,8 +129,8 @@ def critical_speed_settings(spec):
         checked.append(tuple(pair))
     column = "critical_speed" if name == "drive_speed" else f"critical_{name}"
     return CriticalSpeedSettings(parameter=name, unit=unit, factor=factor, offset=offset,
-                                 stuck_threshold=threshold, column=column, surfaces=checked,
-                                 **values)
+                                 stuck_threshold=threshold, scan=scan, column=column,
+                                 surfaces=checked, **values)
 
 
 def _default_surfaces(names):
@@ -165,26 +179,47 @@ def critical_point(package, base, overrides, settings):
         runs += 1
         return sticks(package, base, overrides, settings, v)
 
-    if not test(lo):
-        return {col: nan, "highest_sticking": nan, "lowest_smooth": lo, "runs": runs,
-                "_status": "below_range",
-                "_message": f"no stick-slip at low = {lo:g} {unit}: the critical value is below it"}
-    if test(hi):
-        return {col: nan, "highest_sticking": hi, "lowest_smooth": nan, "runs": runs,
-                "_status": "above_range",
-                "_message": f"stick-slip at high = {hi:g} {unit}: the critical value is above it"}
+    extra = {}
+    if settings.get("scan", 0) >= 2:
+        n = settings["scan"]
+        grid = [lo + (hi - lo) * i / (n - 1) for i in range(n)]
+        stuck = [test(v) for v in grid]
+        extra["scan_switches"] = sum(a != b for a, b in zip(stuck, stuck[1:]))
+        if not any(stuck):
+            return {col: nan, "highest_sticking": nan, "lowest_smooth": lo, "runs": runs, **extra,
+                    "_status": "below_range",
+                    "_message": f"no stick-slip at any of the {n} scanned values from {lo:g} {unit}: "
+                                "the critical value is below them"}
+        if stuck[-1]:
+            return {col: nan, "highest_sticking": hi, "lowest_smooth": nan, "runs": runs, **extra,
+                    "_status": "above_range",
+                    "_message": f"stick-slip at high = {hi:g} {unit}: the critical value is above it"}
+        k = max(i for i, s in enumerate(stuck) if s)
+        lo, hi = grid[k], grid[k + 1]
+    else:
+        if not test(lo):
+            return {col: nan, "highest_sticking": nan, "lowest_smooth": lo, "runs": runs,
+                    "_status": "below_range",
+                    "_message": f"no stick-slip at low = {lo:g} {unit}: the critical value is below it"}
+        if test(hi):
+            return {col: nan, "highest_sticking": hi, "lowest_smooth": nan, "runs": runs,
+                    "_status": "above_range",
+                    "_message": f"stick-slip at high = {hi:g} {unit}: the critical value is above it"}
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
         if test(mid):
             lo = mid
         else:
             hi = mid
-    return {col: 0.5 * (lo + hi), "highest_sticking": lo, "lowest_smooth": hi, "runs": runs}
+    return {col: 0.5 * (lo + hi), "highest_sticking": lo, "lowest_smooth": hi, "runs": runs, **extra}
 
 
 def result_columns(settings):
     u = settings["unit"]
-    return [(settings["column"], u), ("highest_sticking", u), ("lowest_smooth", u), ("runs", "")]
+    columns = [(settings["column"], u), ("highest_sticking", u), ("lowest_smooth", u), ("runs", "")]
+    if settings.get("scan", 0) >= 2:
+        columns.append(("scan_switches", ""))
+    return columns
 
 
 # ---------------------------------------------------------------------------

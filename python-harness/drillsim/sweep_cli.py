@@ -86,6 +86,9 @@ initial_state. The sweep file needs a [critical_speed] table:
   high = 400.0                # ... and not here
   tolerance = 2.0             # final bracket width (error <= tolerance / 2)
   stuck_threshold = 0.0       # 'sticks' = stuck fraction after transient > this
+  scan = 0                    # >= 2: simulate this many speeds first, then bisect
+                              # above the highest that sticks (sticking windows;
+                              # column scan_switches counts the switches)
   [critical_speed.plots]      # optional: surfaces to draw
   surfaces = [["stribeck_decay", "wob_setpoint"], ["stribeck_decay", "mu_static - mu_coulomb"]]
 
