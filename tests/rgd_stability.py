@@ -75,3 +75,74 @@ def unstable_roots(chain, axial, law, omega, v, w_max=2000.0, n=400001, s=1.0):
     vals = np.linalg.det(characteristic_matrix(1j * w, chain, axial, law, omega, v)) / (1j * w + s) ** (2 * m)
     phase = np.unwrap(np.angle(vals))
     return int(round((phase[-1] - phase[0]) / (2 * math.pi)))
+
+
+# ---- the distributed string (model = dlpm) ----------------------------------------
+#
+# The DLPM's pipe is a lossless line in torsion and in axial motion with its top
+# held at the prescribed speeds.  A line of impedance Z and one-way delay tau whose
+# far end does not move loads its bottom by -Z coth(lambda tau) times the bottom's
+# velocity (the waves a = -b e^(-2 lambda tau) at the bit), so the lumped chain of
+# the oracle above becomes the BHA alone (inertia J, damper C; mass M, damper Ca):
+#
+#   (J lambda^2 + C lambda + Zt lambda coth(lambda tt)) Psi + Td g (Xi - (V/Omega) Psi) = 0
+#   (M lambda^2 + Ca lambda + Za lambda coth(lambda ta)) Xi + Wd g (Xi - (V/Omega) Psi) = 0
+#
+# with g = N (1 - e^(-lambda tau_N)).  coth has its poles on the imaginary axis, so
+# the rows are multiplied by (1 - e^(-2 lambda tau)); on the line Re lambda = delta > 0
+# that factor circles 1 with a radius below 1 and adds no winding.  The zeros with
+# Re lambda > delta are counted by the winding along the closed contour: the line
+# from +i w_max down to -i w_max, then the right half circle of radius w_max.
+
+def distributed_determinant(lam, tor, ax, bha, law, omega, v):
+    """det of the row-scaled characteristic matrix; tor = ax = (Z, tau) of the lines,
+    bha = (J, C, M, Ca), law = (N, a, eps, zeta)."""
+    lam = np.asarray(lam, complex)
+    (zt, tt), (za, ta) = tor, ax
+    J, C, M, Ca = bha
+    blades, a, eps, zeta = law
+    tau_n = 2 * math.pi / (blades * omega)
+    g = blades * (1 - np.exp(-lam * tau_n))
+    et, ea = np.exp(-2 * lam * tt), np.exp(-2 * lam * ta)
+    Td, Wd = 0.5 * eps * a * a, zeta * eps * a
+    d11 = (J * lam * lam + C * lam) * (1 - et) + zt * lam * (1 + et) - Td * g * (v / omega) * (1 - et)
+    d12 = Td * g * (1 - et)
+    d21 = -Wd * g * (v / omega) * (1 - ea)
+    d22 = (M * lam * lam + Ca * lam) * (1 - ea) + za * lam * (1 + ea) + Wd * g * (1 - ea)
+    return d11 * d22 - d12 * d21
+
+
+def distributed_unstable_roots(tor, ax, bha, law, omega, v, delta=0.05, w_max=2000.0, dw=0.004, s=1.0):
+    """Number of characteristic roots of the distributed string with Re > delta."""
+    w = np.arange(w_max, -w_max - dw / 2, -dw)
+    theta = np.linspace(-math.pi / 2, math.pi / 2, 200001)
+    contour = np.concatenate([delta + 1j * w, delta + w_max * np.exp(1j * theta)])
+    vals = distributed_determinant(contour, tor, ax, bha, law, omega, v) / (contour - delta + s) ** 4
+    phase = np.unwrap(np.angle(vals))
+    return int(round((phase[-1] - phase[0]) / (2 * math.pi)))
+
+
+def distributed_roots(tor, ax, bha, law, omega, v, re=(0.0, 3.0), im=(0.5, 150.0), n_re=301, n_im=15001):
+    """Characteristic roots of the distributed string in the rectangle re x im
+    (upper half plane; the others are their conjugates): local minima of |det| on a
+    grid, refined by Newton's method; sorted by decreasing real part."""
+    from scipy.ndimage import minimum_filter
+
+    def f(z):
+        return distributed_determinant(z, tor, ax, bha, law, omega, v)
+
+    R, I = np.meshgrid(np.linspace(*re, n_re), np.linspace(*im, n_im), indexing="ij")
+    Z = R + 1j * I
+    F = np.abs(f(Z))
+    roots = []
+    for z in Z[F == minimum_filter(F, size=5)]:
+        for _ in range(60):
+            h = 1e-7 * (1 + abs(z))
+            step = f(z) * 2 * h / (f(z + h) - f(z - h))
+            z = z - step
+            if abs(step) < 1e-12 * (1 + abs(z)):
+                break
+        inside = re[0] <= z.real <= re[1] and im[0] <= z.imag <= im[1]
+        if inside and abs(step) < 1e-9 * (1 + abs(z)) and not any(abs(z - r) < 1e-6 for r in roots):
+            roots.append(complex(z))
+    return sorted(roots, key=lambda z: -z.real)

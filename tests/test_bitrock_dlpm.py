@@ -10,7 +10,7 @@ import pytest
 from scipy.optimize import brentq
 
 from fmu_session import Drillstring
-from rgd_stability import steady
+from rgd_stability import distributed_roots, distributed_unstable_roots, steady
 
 G_ACC = 9.80665
 RHO, E = 7850.0, 210e9
@@ -121,9 +121,9 @@ def test_rgd_steady_drilling_on_the_distributed_string_has_the_closed_form_value
 
 def test_rgd_low_speed_oscillates_and_high_speed_does_not():
     """The AD case: nudged from steady drilling, the bit speed oscillation grows at
-    30 and 60 RPM (at 30 RPM into stick-slip) and dies out at 180 and 240 RPM.  (A
-    measured behaviour: no independent stability map of the distributed model is
-    computed here; the lumped model's map is checked in test_bitrock_rgd.py.)"""
+    30 and 60 RPM (at 30 RPM into stick-slip) and dies out at 180 and 240 RPM (the
+    torsional roots of the linear stability below are stable there; slowly growing
+    axial modes hardly reach the bit speed in 60 s)."""
     growth = {}
     for rpm in (30.0, 60.0, 180.0, 240.0):
         r = nudged(rpm)
@@ -186,3 +186,69 @@ def test_distributed_axial_state_replays_bit_for_bit(config):
     for k in first:
         assert np.array_equal(first[k], second[k]), k
         assert np.array_equal(first[k], third[k]), k
+
+
+# the AD case's lines and BHA for the distributed stability oracle (rgd_stability.py)
+_JP = math.pi / 32 * (0.127**4 - 0.108**4)
+_AREA_AD = math.pi / 4 * (0.127**2 - 0.108**2)
+AD_LINES = dict(tor=(_JP * math.sqrt(77e9 * 8000.0), LENGTH * math.sqrt(8000.0 / 77e9)),
+                ax=(_AREA_AD * math.sqrt(200e9 * 8000.0), LENGTH * math.sqrt(8000.0 / 200e9)),
+                bha=(100.0, 300.0, 40000.0, 0.0), law=(4, LAW["a"], LAW["eps"], LAW["zeta"]))
+
+
+def component(t, s, omega, t0, t1, window):
+    """Amplitude and phase of s's component at omega in sliding Hann windows."""
+    centres, values = [], []
+    a = t0
+    while a + window <= t1 + 1e-9:
+        m = (t >= a) & (t < a + window)
+        x = s[m] - s[m].mean()
+        w = np.hanning(m.sum())
+        values.append(np.sum(x * w * np.exp(-1j * omega * t[m])))
+        centres.append(a + window / 2)
+        a += window / 4
+    return np.array(centres), np.array(values)
+
+
+def growth_and_frequency(t, s, omega, t0, t1, window):
+    """Growth rate [1/s] of the component near omega (log-linear fit of its amplitude)
+    and its frequency (omega + the slope of its phase)."""
+    c, v = component(t, s, omega, t0, t1, window)
+    growth = np.polyfit(c, np.log(np.abs(v)), 1)[0]
+    return growth, omega + np.polyfit(c, np.unwrap(np.angle(v)), 1)[0]
+
+
+@pytest.mark.parametrize("rpm, signal, nudge, t0, t1, window, modes", [
+    (30.0, "bit_speed", "drive_speed", 3.0, 7.0, 1.2, 1),
+    (180.0, "wob", "hook_speed", 10.0, 90.0, 8.0, 2),
+])
+def test_rgd_growth_rates_on_the_distributed_string_match_its_linear_stability(rpm, signal, nudge, t0, t1,
+                                                                             window, modes):
+    """Independent oracle: the characteristic equation of steady RGD drilling on the
+    distributed string (rgd_stability.py: lossless lines loading the BHA by Z coth, the
+    depth of cut delayed by one blade passage), derived from the wave equation and the
+    law, not from the C code; its roots by grid and Newton, checked against the
+    argument principle's count.  At 30 RPM its fastest root is torsional (about
+    1.76 + 20.7i /s), at 180 RPM no root grows faster than 0.1 /s and the fastest are
+    two axial modes of the line (about 0.043 + 47.4i and 0.032 + 39.7i /s).  Nudged
+    from steady drilling (drive speed at 30 RPM, hook speed at 180 RPM, for 0.1 s), the
+    FMU's bit speed or WOB has components at those roots growing at their rates
+    (within 3 %) and frequencies (within 0.2 %)."""
+    omega = rpm * RPM
+    roots = distributed_roots(**AD_LINES, omega=omega, v=FEED)
+    fast = [z for z in roots if z.real > 0.05]
+    assert 2 * len(fast) == distributed_unstable_roots(**AD_LINES, omega=omega, v=FEED)
+    if rpm == 180.0:
+        assert not any(z.real > 0.1 for z in roots)
+    bump = {"drive_speed": omega * (1 + 1e-4), "hook_speed": FEED * 1.01}[nudge]
+    with Drillstring(initial_state="steady", drive_speed=omega, **AD) as fmu:
+        r = fmu.run(t1 + 0.5, h=2e-3, outputs=["bit_speed", "wob", "stuck"],
+                    inputs=lambda t: {nudge: bump if 1.0 <= t < 1.1 else
+                                      {"drive_speed": omega, "hook_speed": FEED}[nudge]})
+        assert not fmu.errors()
+    assert not r["stuck"][r["time"] <= t1].any()  # still linear
+    for z in roots[:modes]:
+        growth, freq = growth_and_frequency(r["time"], r[signal], z.imag, t0, t1, window)
+        print(f"{rpm} RPM {signal}: root {z.real:.4f} + {z.imag:.3f}i, FMU {growth:.4f} + {freq:.3f}i")
+        assert growth == pytest.approx(z.real, rel=0.03)
+        assert freq == pytest.approx(z.imag, rel=0.002)
