@@ -40,6 +40,10 @@ class SimulationError(RuntimeError):
     """The FMU failed (an FMI call returned an error); the message carries the FMU's log."""
 
 
+class SimulationTimeout(SimulationError):
+    """A run went past its wall-clock time limit (see drillsim.sweep_worker.run_fmu)."""
+
+
 # fmpy 0.3.32 keeps one process-wide logger proxy; simulate_fmu(logger=f) leaves it
 # pointing at f's ctypes thunk, freed when f goes, and the next message of any FMU
 # through fmpy's default callbacks then jumps into freed memory (a segfault).  After

@@ -10,6 +10,7 @@ A sweep file (TOML) names a base scenario and the axes::
     stop_time = 90.0             # s
     step_size = 0.002            # s, the communication step
     transient = 60.0             # s, excluded from the indices
+    time_limit = 600.0           # s of wall clock per run (optional): longer runs fail
 
     [base.start_values]          # everything not named: the FMU's defaults (string B)
     initial_state = "rest"
@@ -86,18 +87,25 @@ class BaseScenario:
     stop_time, step_size, transient : float, s
         Simulated time from 0, communication step, and the start-up time
         left out of the indices.
+    time_limit : float, s, optional
+        Wall-clock limit of one run; a point that needs longer is recorded as
+        failed with a message saying so (None: no limit).
     """
 
     start_values: dict
     stop_time: float
     step_size: float
     transient: float
+    time_limit: float = None
 
     def to_json(self):
         """A canonical JSON-ready dict (the resume check compares it)."""
-        return {"start_values": dict(sorted(self.start_values.items())),
-                "stop_time": self.stop_time, "step_size": self.step_size,
-                "transient": self.transient}
+        out = {"start_values": dict(sorted(self.start_values.items())),
+               "stop_time": self.stop_time, "step_size": self.step_size,
+               "transient": self.transient}
+        if self.time_limit is not None:
+            out["time_limit"] = self.time_limit
+        return out
 
     def window_start(self):
         """First time [s] of the window after the transient, with the tolerance of
@@ -114,10 +122,12 @@ class BaseScenario:
         values.update(overrides)
         return run_fmu(package, values, self.stop_time, self.step_size, outputs,
                        stop_when_true=stop_when_true,
-                       record_from=self.window_start() if window_only else None)
+                       record_from=self.window_start() if window_only else None,
+                       time_limit=self.time_limit)
 
 
-_BASE_KEYS = {"stop_time": "s", "step_size": "s", "transient": "s", "start_values": "table"}
+_BASE_KEYS = {"stop_time": "s", "step_size": "s", "transient": "s", "time_limit": "s",
+              "start_values": "table"}
 
 
 def base_scenario_from_toml(table, md=None, where="[base]"):
@@ -132,8 +142,8 @@ def base_scenario_from_toml(table, md=None, where="[base]"):
     Parameters
     ----------
     table : dict
-        Keys ``stop_time``, ``step_size``, ``transient`` [s] (all required) and
-        ``start_values`` (a table: name -> number, enumeration item name, or
+        Keys ``stop_time``, ``step_size``, ``transient`` [s] (all required),
+        ``time_limit`` [s of wall clock per run, optional] and ``start_values`` (a table: name -> number, enumeration item name, or
         ``{value = X, unit = "rpm"}``).
     md : fmpy ModelDescription, optional
         Of the FMU the sweep runs (names, units, enumeration items are checked);
@@ -166,6 +176,11 @@ def base_scenario_from_toml(table, md=None, where="[base]"):
     if not 0 <= settings["transient"] < settings["stop_time"]:
         raise SweepError(f"{where} transient = {settings['transient']} s must be >= 0 and below "
                          f"stop_time = {settings['stop_time']} s")
+    if "time_limit" in table:
+        settings["time_limit"] = _number(table["time_limit"], f"{where} time_limit")
+        if not settings["time_limit"] > 0:
+            raise SweepError(f"{where} time_limit = {settings['time_limit']} s (wall clock per run) "
+                             "must be positive")
     raw = table.get("start_values", {})
     if not isinstance(raw, dict):
         raise SweepError(f"{where} start_values must be a table (name = value)")

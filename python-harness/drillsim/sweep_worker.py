@@ -23,13 +23,14 @@ import os
 import shutil
 import tempfile
 import threading
+import time as time_module
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .fmu import SimulationError, resolve_start_values
+from .fmu import SimulationError, SimulationTimeout, resolve_start_values
 
 __all__ = ["FmuPackage", "unpacked_fmu", "run_fmu"]
 
@@ -121,7 +122,7 @@ def _raw(dll, name, argtypes):
 
 
 def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0,
-            stop_when_true=None, record_from=None):
+            stop_when_true=None, record_from=None, time_limit=None):
     """Simulate the FMU with constant inputs and record some outputs at every step.
 
     Parameters
@@ -144,6 +145,10 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
         Record only the communication points at or after this time (the FMU
         still steps from ``start_time``); saves reading outputs during a
         transient that the caller drops anyway.
+    time_limit : float, s, optional
+        Wall-clock limit of the run (instantiation to the last step): past it the
+        run stops with :class:`SimulationTimeout`, so one pathological point
+        cannot hold a worker for hours.
 
     Returns
     -------
@@ -156,6 +161,7 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
     ------
     SimulationError
         An FMI call returned discard/error/fatal; the message carries the FMU's log.
+        :class:`SimulationTimeout` (a SimulationError) when ``time_limit`` ran out.
     ValueError
         Unknown variable or enumeration item, bad step sizes.
     """
@@ -165,6 +171,9 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
         raise ValueError(f"step_size ({step_size} s) must be positive")
     if not stop_time > start_time:
         raise ValueError(f"stop_time ({stop_time} s) must be after start_time ({start_time} s)")
+    if time_limit is not None and not time_limit > 0:
+        raise ValueError(f"time_limit ({time_limit} s) must be positive")
+    deadline = math.inf if time_limit is None else time_module.monotonic() + time_limit
 
     real_vr, bool_vr, missing = [], [], []
     for name in outputs:
@@ -276,6 +285,9 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
                 raise failed_call(f"fmi2DoStep at t = {time!r} s", status)
             n += 1
             time = nxt
+            if n % 256 == 0 and time_module.monotonic() > deadline:
+                raise SimulationTimeout(f"the run exceeded its time_limit of {time_limit:g} s of wall clock "
+                                        f"at t = {time:g} s of stop_time = {stop_time:g} s")
         try:
             fmu.terminate()
         except Exception as exc:
