@@ -15,7 +15,7 @@ from drillsim.sweep_exec import ExecutorSpec
 SMALL_STUDY = ROOT / "examples" / "sweeps" / "critical_speed_small.toml"
 
 
-def _threshold_study(low, high, tolerance):
+def _threshold_study(low, high, tolerance, axes="stribeck_decay = [0.2, 0.9, 2.0]", extra=""):
     return spec_of(f"""
 [base]
 stop_time = 90.0
@@ -24,12 +24,13 @@ transient = 60.0
 [base.start_values]
 initial_state = "rest"
 [axes]
-stribeck_decay = [0.2, 0.9, 2.0]
+{axes}
 [critical_speed]
 unit = "rpm"
 low = {low}
 high = {high}
 tolerance = {tolerance}
+{extra}
 """)
 
 
@@ -68,22 +69,7 @@ def test_bisection_ends_within_half_a_tolerance_of_a_known_threshold(monkeypatch
 
 
 def _window_study(scan):
-    return spec_of(f"""
-[base]
-stop_time = 90.0
-step_size = 0.002
-transient = 60.0
-[base.start_values]
-initial_state = "rest"
-[axes]
-stribeck_decay = [0.9]
-[critical_speed]
-unit = "rpm"
-low = 20.0
-high = 400.0
-tolerance = 2.0
-scan = {scan}
-""")
+    return _threshold_study(20.0, 400.0, 2.0, axes="stribeck_decay = [0.9]", extra=f"scan = {scan}")
 
 
 def _window_sticks(calls):

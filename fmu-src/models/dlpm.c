@@ -37,8 +37,8 @@
 #include <string.h>
 
 #include "../bitlaws/bit_rock.h"
+#include "../bitlaws/bit_state.h"
 #include "../bitlaws/friction.h"
-#include "../delay_buffer.h"
 #include "../instance.h"
 #include "../line_modes.h"
 #include "../serialize.h"
@@ -54,7 +54,6 @@
 
 /* torsional states first; the axial u, v follow (indices iu, iv) */
 enum { W_BIT, THETA_BIT, W_TOP, THETA_TOP, MAX_STATES = 6 };
-typedef enum { MODE_FREE, MODE_STICK, MODE_SLIP } BitMode;
 
 /* one transmission line: pipe and optional collar */
 typedef struct {
@@ -88,9 +87,7 @@ typedef struct {
     double y[MAX_STATES];       /* at the last communication point */
     double y_solver[MAX_STATES];/* where CVODE stands */
     double theta_top;           /* speed mode: surface angle, exact for held speeds */
-    BitMode mode;
-    int dir;                    /* MODE_SLIP: +1/-1, the sliding direction */
-    Contact contact;
+    BitState bit;
     /* A root CVODE found beyond the current communication point: handled (solver
      * restarted) only when the clock reaches it, so dense output up to it stays valid. */
     int root_pending;
@@ -105,12 +102,8 @@ typedef struct {
     double dense_t, dense_y[MAX_STATES];
     int dense_valid;
     double t_comm;
-    /* depth of the bit by largest bit angle reached */
-    DelayBuffer surface;
+    DepthRecord depth;
     double t0;
-    long depth_k;               /* next grid index of the depth record */
-    double key_max;
-    long late_queries;
 } Dlpm;
 
 /* ---- waves ------------------------------------------------------------------------ */
@@ -142,9 +135,7 @@ static double engagement(Dlpm *m, double t, const double *y)
 {
     switch (m->rock.law) {
     case BitRockLaw_formation_contact: return formation_penetration(&m->rock, y[m->iu], y[THETA_BIT]);
-    case BitRockLaw_rgd:
-        if (y[THETA_BIT] - 2 * PI / m->rock.blades > delay_last_key(&m->surface)) m->late_queries++;
-        return rgd_depth_of_cut(&m->rock, &m->surface, bit_depth(m, t, y), y[THETA_BIT]);
+    case BitRockLaw_rgd: return depth_record_cut(&m->depth, &m->rock, bit_depth(m, t, y), y[THETA_BIT]);
     default: return 0.0;
     }
 }
@@ -154,9 +145,9 @@ static BitLoad bit_load(Dlpm *m, double t, const double *y)
 {
     BitLoad L;
     L.e = m->axial ? engagement(m, t, y) : 0.0;
-    L.w = m->mode == MODE_STICK ? 0.0 : y[W_BIT];
+    L.w = m->bit.mode == MODE_STICK ? 0.0 : y[W_BIT];
     L.v = m->axial ? y[m->iv] : m->hook_speed;
-    if (m->axial) bit_rock_load(&m->rock, m->contact, &L);
+    if (m->axial) bit_rock_load(&m->rock, m->bit.contact, &L);
     else L.wob = m->wob;
     return L;
 }
@@ -169,14 +160,14 @@ static double applied_torque(Dlpm *m, double t, double w)
 
 static double static_torque(Dlpm *m, const BitLoad *L)
 {
-    return bit_rock_static_torque(&m->rock, &m->friction, m->contact, L);
+    return bit_rock_static_torque(&m->rock, &m->friction, m->bit.contact, L);
 }
 
 static double friction_torque(Dlpm *m, double t, double w, const BitLoad *L)
 {
-    switch (m->mode) {
+    switch (m->bit.mode) {
     case MODE_STICK: return applied_torque(m, t, 0.0);
-    case MODE_SLIP: return m->dir * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, L, fabs(w));
+    case MODE_SLIP: return m->bit.dir * bit_rock_slip_torque(&m->rock, &m->friction, m->bit.contact, L, fabs(w));
     case MODE_FREE: break;
     }
     return bit_rock_smooth_torque(&m->rock, &m->friction, L, w);
@@ -186,7 +177,7 @@ static int rhs(double t, const double *y, double *ydot, void *user)
 {
     Dlpm *m = (Dlpm *)user;
     BitLoad L = bit_load(m, t, y);
-    if (m->mode == MODE_STICK) {
+    if (m->bit.mode == MODE_STICK) {
         ydot[W_BIT] = 0.0;
         ydot[THETA_BIT] = 0.0;
     } else {
@@ -214,13 +205,13 @@ static int roots(double t, const double *y, double *g, void *user)
     Dlpm *m = (Dlpm *)user;
     BitLoad L = bit_load(m, t, y);
     if (m->has_stick) {
-        if (m->mode == MODE_STICK) {
+        if (m->bit.mode == MODE_STICK) {
             double Tab = applied_torque(m, t, 0.0), Ts = static_torque(m, &L);
             g[0] = Tab - Ts;
             g[1] = -Tab - Ts;
         } else {
-            g[0] = m->dir * y[W_BIT] - m->friction.band;
-            g[1] = m->dir * y[W_BIT] + m->friction.band;
+            g[0] = m->bit.dir * y[W_BIT] - m->friction.band;
+            g[1] = m->bit.dir * y[W_BIT] + m->friction.band;
         }
     }
     if (m->nroots > m->kroot) bit_rock_roots(&m->rock, &L, g + m->kroot);
@@ -235,15 +226,15 @@ static int set_mode_settings(Dlpm *m)
 {
     int dir[MAX_ROOTS] = {0, 0, 0, 0, 0};
     if (m->nroots == 0) return 0;
-    if (m->has_stick && m->mode != MODE_FREE) {
-        if (solver_set_max_step(m->solver, m->mode == MODE_STICK ? m->dt : m->delay_min - 4 * m->dt)) return 1;
-        dir[0] = dir[1] = m->mode == MODE_STICK ? 1 : -1;
+    if (m->has_stick && m->bit.mode != MODE_FREE) {
+        if (solver_set_max_step(m->solver, m->bit.mode == MODE_STICK ? m->dt : m->delay_min - 4 * m->dt)) return 1;
+        dir[0] = dir[1] = m->bit.mode == MODE_STICK ? 1 : -1;
     }
-    bit_rock_root_directions(&m->rock, m->contact, dir + m->kroot);
+    bit_rock_root_directions(&m->rock, m->bit.contact, dir + m->kroot);
     return solver_set_root_directions(m->solver, dir);
 }
 
-static int exact_stick(const Dlpm *m) { return m->mode == MODE_STICK && !m->torque_mode && !m->axial; }
+static int exact_stick(const Dlpm *m) { return m->bit.mode == MODE_STICK && !m->torque_mode && !m->axial; }
 
 /* how far the solution is known: CVODE's time, or the exact stick's */
 static double known_time(const Dlpm *m) { return exact_stick(m) ? m->t_known : solver_time(m->solver); }
@@ -268,10 +259,7 @@ static int dense_state(Dlpm *m, double t, double *y)
 
 static int push_depth(Dlpm *m, double s, const double *y)
 {
-    if (y[THETA_BIT] > m->key_max) m->key_max = y[THETA_BIT];
-    if (delay_push(&m->surface, s, m->key_max, bit_depth(m, s, y))) return 1;
-    m->depth_k++;
-    return 0;
+    return depth_record_push(&m->depth, y[THETA_BIT], bit_depth(m, s, y));
 }
 
 /* Record A and B at the grid times up to t_limit, where CVODE's dense output holds,
@@ -284,7 +272,7 @@ static int record_from_solver(Dlpm *m, double t_limit, double depth_limit)
         if (dense_state(m, s, y)) return 1;
         if (wave_push_next(&m->tor.B, y[W_BIT] - wave_in_bit(&m->tor, s))) return 1;
         if (m->axial && wave_push_next(&m->ax.B, y[m->iv] - wave_in_bit(&m->ax, s))) return 1;
-        if (s <= depth_limit && s == m->t0 + (double)m->depth_k * m->dt && push_depth(m, s, y)) return 1;
+        if (s <= depth_limit && s == depth_record_next_time(&m->depth) && push_depth(m, s, y)) return 1;
     }
     while (m->torque_mode && wave_next_time(&m->tor.A) <= t_limit) {
         double s = wave_next_time(&m->tor.A);
@@ -324,7 +312,7 @@ static int record_depth(Dlpm *m, double t_limit)
 {
     double y[MAX_STATES];
     for (;;) {
-        double s = m->t0 + (double)m->depth_k * m->dt;
+        double s = depth_record_next_time(&m->depth);
         if (s > t_limit) return 0;
         if (dense_state(m, s, y) || push_depth(m, s, y)) return 1;
     }
@@ -341,7 +329,7 @@ static int set_stop_time(Dlpm *m)
         stop = fmin(stop, wave_last_time(&m->ax.A) - 2 * m->dt + m->ax.tau_p + (m->ax.has_collar ? m->ax.tau_c : 0.0));
     if (m->rock.law == BitRockLaw_rgd) {
         double ts = solver_time(m->solver), w = fmax(fabs(m->y_solver[W_BIT]), 1.0);
-        double room = delay_last_key(&m->surface) + 2 * PI / m->rock.blades - m->y_solver[THETA_BIT];
+        double room = depth_record_room(&m->depth, &m->rock, m->y_solver[THETA_BIT]);
         stop = fmin(stop, ts + fmax(0.25 * room / w, 1e-6));
     }
     return stop < HUGE_VAL ? solver_set_stop_time(m->solver, stop) : 0;
@@ -349,34 +337,21 @@ static int set_stop_time(Dlpm *m)
 
 /* ---- events ----------------------------------------------------------------------- */
 
-static const char *mode_name(Dlpm *m)
+/* the static torque on the bit at rest at (t, y) */
+static double static_torque_at_rest(Dlpm *m, double t, const double *y)
 {
-    return m->mode == MODE_STICK ? "stick" : m->mode == MODE_SLIP ? (m->dir > 0 ? "slip forward" : "slip backward")
-                                                                   : "free";
-}
-
-static const char *contact_name(Contact c)
-{
-    return c == CONTACT_OFF ? "off bottom" : c == CONTACT_PARTIAL ? "partial contact" : "in contact";
+    BitMode mode = m->bit.mode;
+    BitLoad L;
+    m->bit.mode = MODE_STICK; /* the bit at rest */
+    L = bit_load(m, t, y);
+    m->bit.mode = mode;
+    return static_torque(m, &L);
 }
 
 /* Decide stick or slip for a bit at rest (w = 0) at time t. */
 static void settle_at_rest(Dlpm *m, double t, const double *y)
 {
-    BitMode mode = m->mode;
-    BitLoad L;
-    double Tab, Ts;
-    m->mode = MODE_STICK; /* the bit at rest */
-    L = bit_load(m, t, y);
-    m->mode = mode;
-    Tab = applied_torque(m, t, 0.0);
-    Ts = static_torque(m, &L);
-    if (fabs(Tab) <= Ts) {
-        m->mode = MODE_STICK;
-    } else {
-        m->mode = MODE_SLIP;
-        m->dir = Tab > 0 ? 1 : -1;
-    }
+    bit_settle(&m->bit, applied_torque(m, t, 0.0), static_torque_at_rest(m, t, y));
 }
 
 /* Stuck from t without an axial line: keep the state, leave CVODE alone until the
@@ -392,14 +367,6 @@ static int enter_mode(Dlpm *m, double t, const double *y)
     memcpy(m->y_solver, y, sizeof m->y_solver);
     if (solver_reinit(m->solver, t, y)) return 1;
     return set_mode_settings(m);
-}
-
-static void log_transition(Dlpm *m, double t, const double *y, BitMode before)
-{
-    BitLoad L = bit_load(m, t, y);
-    instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s (applied torque %.6g N.m, static %.6g N.m)", t,
-                 before == MODE_STICK ? "stick" : "slip", mode_name(m), applied_torque(m, t, 0.0),
-                 static_torque(m, &L));
 }
 
 /* First time in (ta, tb] at which the applied torque on the stuck bit exceeds the
@@ -430,25 +397,16 @@ static double find_break_away(Dlpm *m, double ta, double tb)
 
 static int handle_root(Dlpm *m, double t, double *y, const int *info)
 {
-    BitMode before = m->mode;
-    int dir_before = m->dir;
-    Contact contact_before = m->contact;
-    if (m->nroots > m->kroot) m->contact = bit_rock_after_root(&m->rock, m->contact, info + m->kroot);
+    BitState before = m->bit;
+    if (m->nroots > m->kroot) m->bit.contact = bit_rock_after_root(&m->rock, m->bit.contact, info + m->kroot);
     if (m->has_stick && (info[0] || info[1])) {
         y[W_BIT] = 0.0; /* slipping: entered the band, the bit counts as at rest; stuck: it is at rest */
-        if (before == MODE_STICK) {
-            /* the applied torque reached the static friction: break away (a re-test
-             * here could read the root's rounding as "still stuck" and loop) */
-            m->mode = MODE_SLIP;
-            m->dir = applied_torque(m, t, 0.0) > 0 ? 1 : -1;
-        } else {
+        if (before.mode == MODE_STICK)
+            bit_break_away(&m->bit, applied_torque(m, t, 0.0));
+        else
             settle_at_rest(m, t, y);
-        }
     }
-    if (m->mode != before || m->dir != dir_before) log_transition(m, t, y, before);
-    if (CONTACT_ENGAGEMENT(m->contact) != CONTACT_ENGAGEMENT(contact_before))
-        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s", t,
-                     contact_name(CONTACT_ENGAGEMENT(contact_before)), contact_name(CONTACT_ENGAGEMENT(m->contact)));
+    bit_log_changes(m->inst, t, &before, &m->bit, applied_torque(m, t, 0.0), static_torque_at_rest(m, t, y));
     return enter_mode(m, t, y);
 }
 
@@ -487,9 +445,9 @@ static int restart_at_comm_point(Dlpm *m)
         wave_truncate_after(&m->ax.B, t);
         L = bit_load(m, t, m->y);
         c = bit_rock_contact_of(&m->rock, &L, m->ax.Zb * (2 * wave_in_bit(&m->ax, t) - m->y[m->iv]) + m->rock.wob0);
-        if (L.e != 0) m->contact = c;
+        if (L.e != 0) m->bit.contact = c;
     }
-    if (m->mode == MODE_STICK) settle_at_rest(m, t, m->y);
+    if (m->bit.mode == MODE_STICK) settle_at_rest(m, t, m->y);
     return enter_mode(m, t, m->y);
 }
 
@@ -508,14 +466,14 @@ static void fill_outputs(Dlpm *m, Instance *inst, double t)
     /* a mode ends at a root: just before it the mode's force may be a rounding below 0 */
     V(inst, wob) = fmax(L.wob, 0.0);
     V(inst, tob) = friction_torque(m, t, y[W_BIT], &L);
-    V(inst, stuck) = m->mode == MODE_STICK;
+    V(inst, stuck) = m->bit.mode == MODE_STICK;
     V(inst, bit_depth) = depth;
     V(inst, rop) = m->axial ? y[m->iv] : m->hook_speed;
     V(inst, hook_load) = m->weight - m->rock.wob0 -
                          (m->axial ? m->ax.Zp * (m->hook_speed - 2 * wave_in_top(&m->ax, t)) : 0.0);
-    V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF ? 0.0 : L.e)
-                                                           : depth - delay_at(&m->surface, y[THETA_BIT] - 2 * PI);
-    V(inst, bit_bounce) = m->axial && (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF || !(L.wob > 0));
+    V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->bit.contact) == CONTACT_OFF ? 0.0 : L.e)
+                                                           : depth_record_advance(&m->depth, depth, y[THETA_BIT]);
+    V(inst, bit_bounce) = m->axial && (CONTACT_ENGAGEMENT(m->bit.contact) == CONTACT_OFF || !(L.wob > 0));
 }
 
 static int dlpm_step(Instance *inst, void *model, double t_end)
@@ -569,9 +527,10 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
                 m->t_known = t_to;
                 if (record_depth(m, fmin(t_to, t_end))) return 1;
                 if (t_break <= t_next) {
-                    m->mode = MODE_SLIP;
-                    m->dir = applied_torque(m, t_break, 0.0) > 0 ? 1 : -1;
-                    log_transition(m, t_break, m->y_stuck, MODE_STICK);
+                    BitState before = m->bit;
+                    bit_break_away(&m->bit, applied_torque(m, t_break, 0.0));
+                    bit_log_changes(m->inst, t_break, &before, &m->bit, applied_torque(m, t_break, 0.0),
+                                    static_torque_at_rest(m, t_break, m->y_stuck));
                     if (enter_mode(m, t_break, m->y_stuck)) return 1;
                 }
                 continue;
@@ -704,9 +663,7 @@ static int dlpm_save(Instance *inst, void *model, Writer *w)
     put_double(w, m->t_comm);
     put_doubles(w, m->y, MAX_STATES);
     put_double(w, m->theta_top);
-    put_int(w, m->mode);
-    put_int(w, m->dir);
-    put_int(w, m->contact);
+    bit_state_save(&m->bit, w);
     put_double(w, m->w_drive);
     put_double(w, m->wob);
     put_double(w, m->mud);
@@ -722,9 +679,7 @@ static int dlpm_save(Instance *inst, void *model, Writer *w)
         wave_save(&m->ax.A, w);
         wave_save(&m->ax.B, w);
     }
-    put_int(w, m->depth_k);
-    put_double(w, m->key_max);
-    delay_save(&m->surface, w);
+    depth_record_save(&m->depth, w);
     return w->failed;
 }
 
@@ -739,9 +694,7 @@ static int dlpm_restore(Instance *inst, void *model, Reader *r)
     m->t_comm = get_double(r);
     get_doubles(r, m->y, MAX_STATES);
     m->theta_top = get_double(r);
-    m->mode = (BitMode)get_int(r);
-    m->dir = (int)get_int(r);
-    m->contact = (Contact)get_int(r);
+    bit_state_restore(&m->bit, r);
     m->w_drive = get_double(r);
     m->wob = get_double(r);
     m->mud = get_double(r);
@@ -753,9 +706,7 @@ static int dlpm_restore(Instance *inst, void *model, Reader *r)
     get_bytes(r, &m->rock, sizeof m->rock);
     if (wave_restore(&m->tor.A, r) || wave_restore(&m->tor.B, r) || r->failed) return 1;
     if (m->axial && (wave_restore(&m->ax.A, r) || wave_restore(&m->ax.B, r) || r->failed)) return 1;
-    m->depth_k = get_int(r);
-    m->key_max = get_double(r);
-    if (delay_restore(&m->surface, r) || r->failed) return 1;
+    if (depth_record_restore(&m->depth, r)) return 1;
     return restart_at_comm_point(m);
 }
 
@@ -814,7 +765,7 @@ static void dlpm_free(void *model)
     wave_free(&m->tor.B);
     wave_free(&m->ax.A);
     wave_free(&m->ax.B);
-    delay_free(&m->surface);
+    depth_record_free(&m->depth);
     free(m);
 }
 
@@ -859,8 +810,8 @@ static BitLoad steady_load(Dlpm *m, double e, double omega)
 {
     BitLoad L;
     L.e = e, L.w = omega, L.v = m->hook_speed;
-    m->contact = bit_rock_contact_of(&m->rock, &L, m->rock.wob0);
-    if (m->axial) bit_rock_load(&m->rock, m->contact, &L);
+    m->bit.contact = bit_rock_contact_of(&m->rock, &L, m->rock.wob0);
+    if (m->axial) bit_rock_load(&m->rock, m->bit.contact, &L);
     else L.wob = m->wob;
     return L;
 }
@@ -913,13 +864,12 @@ static int dlpm_create(Instance *inst, void **model)
     }
     m->t_comm = m->t_hook = m->t0 = t0;
     m->hook_speed = V(inst, hook_speed);
-    m->depth_k = 1;
-    m->mode = MODE_FREE;
-    m->contact = m->axial ? CONTACT_OFF : CONTACT_FULL;
+    m->bit.mode = MODE_FREE;
+    m->bit.contact = m->axial ? CONTACT_OFF : CONTACT_FULL;
 
     /* initial state: rest, or steady rotation at the start value of drive_speed */
     if (V(inst, initial_state) == InitialState_steady) {
-        m->dir = omega >= 0 ? 1 : -1;
+        m->bit.dir = omega >= 0 ? 1 : -1;
         if (m->rock.law == BitRockLaw_formation_contact) e0 = m->rock.wob0 / m->rock.kf;
         if (m->rock.law == BitRockLaw_rgd && omega > 0) e0 = rgd_steady_depth(omega, m->hook_speed);
         L0 = steady_load(m, e0, omega);
@@ -928,8 +878,8 @@ static int dlpm_create(Instance *inst, void **model)
             omega = 0;
             torque = m->mud;
         } else {
-            m->mode = m->has_stick ? MODE_SLIP : MODE_FREE;
-            torque = m->mode == MODE_SLIP ? m->dir * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, &L0,
+            m->bit.mode = m->has_stick ? MODE_SLIP : MODE_FREE;
+            torque = m->bit.mode == MODE_SLIP ? m->bit.dir * bit_rock_slip_torque(&m->rock, &m->friction, m->bit.contact, &L0,
                                                                           fabs(omega))
                                           : bit_rock_smooth_torque(&m->rock, &m->friction, &L0, omega);
             torque += m->Cb * omega + m->mud;
@@ -965,21 +915,21 @@ static int dlpm_create(Instance *inst, void **model)
         }
     }
     /* the surface cut so far: flat at rest, the steady helix when drilling */
-    if (delay_init(&m->surface, 2 * PI + 1.0)) return 1;
+    if (depth_record_init(&m->depth, t0, m->dt)) return 1;
     if (omega > 0) {
         long j, count = (long)ceil((2 * PI + 2.0) / (omega * m->dt)) + 4;
         for (j = -count; j <= 0; j++)
-            if (delay_push(&m->surface, t0 + (double)j * m->dt, (double)j * omega * m->dt,
-                           bit_depth(m, t0, m->y) + m->hook_speed * (double)j * m->dt))
+            if (depth_record_seed(&m->depth, t0 + (double)j * m->dt, (double)j * omega * m->dt,
+                                  bit_depth(m, t0, m->y) + m->hook_speed * (double)j * m->dt))
                 return 1;
-    } else if (delay_push(&m->surface, t0, 0.0, bit_depth(m, t0, m->y))) {
+    } else if (depth_record_seed(&m->depth, t0, 0.0, bit_depth(m, t0, m->y))) {
         return 1;
     }
     if (m->axial && V(inst, initial_state) != InitialState_steady) {
         L0.e = engagement(m, t0, m->y), L0.w = 0.0, L0.v = 0.0;
-        m->contact = bit_rock_contact_of(&m->rock, &L0, m->rock.wob0);
+        m->bit.contact = bit_rock_contact_of(&m->rock, &L0, m->rock.wob0);
     }
-    if (m->has_stick && m->mode == MODE_FREE) settle_at_rest(m, t0, m->y);
+    if (m->has_stick && m->bit.mode == MODE_FREE) settle_at_rest(m, t0, m->y);
     memcpy(m->y_solver, m->y, sizeof m->y_solver);
     m->t_known = t0;
     memcpy(m->y_stuck, m->y, sizeof m->y);
@@ -1017,9 +967,7 @@ static void dlpm_log_statistics(Instance *inst, void *model)
 {
     Dlpm *m = (Dlpm *)model;
     solver_log_statistics(m->solver, "dlpm");
-    if (m->late_queries)
-        instance_log(inst, fmi2OK, LOG_SOLVER, "dlpm: %ld depth-of-cut queries reached past the recorded history",
-                     m->late_queries);
+    depth_record_log_statistics(inst, &m->depth, "dlpm");
 }
 
 const ModelOps DLPM_MODEL = {

@@ -34,8 +34,8 @@
 #include <string.h>
 
 #include "../bitlaws/bit_rock.h"
+#include "../bitlaws/bit_state.h"
 #include "../bitlaws/friction.h"
-#include "../delay_buffer.h"
 #include "../instance.h"
 #include "../serialize.h"
 #include "../solver.h"
@@ -45,8 +45,6 @@
 #define MAX_DISCS 8
 #define MAX_STATES (2 * MAX_DISCS + 2)
 #define MAX_ROOTS 5
-
-typedef enum { MODE_FREE, MODE_STICK, MODE_SLIP } BitMode;
 
 typedef struct {
     Instance *inst;
@@ -71,19 +69,13 @@ typedef struct {
     int nstates;
     double y[MAX_STATES];                   /* at the last communication point */
     double y_solver[MAX_STATES];            /* where CVODE stands */
-    BitMode mode;
-    int dir;
-    Contact contact;
+    BitState bit;
     int root_pending;
     double t_root, y_root[MAX_STATES];
     int root_info[MAX_ROOTS + 2];
     double t_comm;
-    /* depth of the bit by largest bit angle reached */
-    DelayBuffer surface;
+    DepthRecord depth;
     double t0, dt;
-    long next_k;
-    double key_max;
-    long late_queries;                      /* rgd: queries past the record (diagnostics) */
     /* the last dense-output evaluation (the history grid and the communication
      * points often coincide) */
     int dense_valid;
@@ -120,11 +112,7 @@ static double engagement(Lumped *m, double t, const double *y)
     double phi = disc_angle(m, t, y, bit(m));
     switch (m->rock.law) {
     case BitRockLaw_formation_contact: return formation_penetration(&m->rock, y[m->iu], phi);
-    case BitRockLaw_rgd: {
-        double back = phi - 2 * PI / m->rock.blades;
-        if (back > delay_last_key(&m->surface)) m->late_queries++;
-        return rgd_depth_of_cut(&m->rock, &m->surface, bit_depth(m, t, y), phi);
-    }
+    case BitRockLaw_rgd: return depth_record_cut(&m->depth, &m->rock, bit_depth(m, t, y), phi);
     default: return 0.0;
     }
 }
@@ -134,9 +122,9 @@ static BitLoad bit_load(Lumped *m, double t, const double *y)
 {
     BitLoad L;
     L.e = m->axial ? engagement(m, t, y) : 0.0;
-    L.w = m->mode == MODE_STICK ? 0.0 : disc_speed(m, y, bit(m));
+    L.w = m->bit.mode == MODE_STICK ? 0.0 : disc_speed(m, y, bit(m));
     L.v = bit_velocity(m, y);
-    bit_rock_load(&m->rock, m->contact, &L);
+    bit_rock_load(&m->rock, m->bit.contact, &L);
     return L;
 }
 
@@ -161,15 +149,15 @@ static double applied_torque(const Lumped *m, double t, const double *y, double 
 
 static double static_torque(Lumped *m, const BitLoad *L)
 {
-    return bit_rock_static_torque(&m->rock, &m->friction, m->contact, L);
+    return bit_rock_static_torque(&m->rock, &m->friction, m->bit.contact, L);
 }
 
 /* torque on bit in the present mode */
 static double bit_torque(Lumped *m, double t, const double *y, const BitLoad *L)
 {
-    switch (m->mode) {
+    switch (m->bit.mode) {
     case MODE_STICK: return applied_torque(m, t, y, 0.0);
-    case MODE_SLIP: return m->dir * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, L, fabs(L->w));
+    case MODE_SLIP: return m->bit.dir * bit_rock_slip_torque(&m->rock, &m->friction, m->bit.contact, L, fabs(L->w));
     case MODE_FREE: break;
     }
     return bit_rock_smooth_torque(&m->rock, &m->friction, L, L->w);
@@ -201,7 +189,7 @@ static int rhs(double t, const double *y, double *ydot, void *user)
         ydot[m->iw[i]] = tq[i] / m->J[i];
         ydot[m->ith[i]] = w[i];
     }
-    if (m->mode == MODE_STICK) {
+    if (m->bit.mode == MODE_STICK) {
         ydot[m->iw[b]] = 0.0;
         ydot[m->ith[b]] = 0.0;
     }
@@ -218,13 +206,13 @@ static int roots(double t, const double *y, double *g, void *user)
     Lumped *m = (Lumped *)user;
     BitLoad L = bit_load(m, t, y);
     if (m->has_stick) {
-        if (m->mode == MODE_STICK) {
+        if (m->bit.mode == MODE_STICK) {
             double Tab = applied_torque(m, t, y, 0.0), Ts = static_torque(m, &L);
             g[0] = Tab - Ts;
             g[1] = -Tab - Ts;
         } else {
-            g[0] = m->dir * L.w - m->friction.band;
-            g[1] = m->dir * L.w + m->friction.band;
+            g[0] = m->bit.dir * L.w - m->friction.band;
+            g[1] = m->bit.dir * L.w + m->friction.band;
         }
     }
     if (m->nroots > m->kroot) bit_rock_roots(&m->rock, &L, g + m->kroot);
@@ -235,19 +223,12 @@ static int set_root_directions(Lumped *m)
 {
     int dir[MAX_ROOTS] = {0, 0, 0, 0, 0};
     if (m->nroots == 0) return 0;
-    if (m->has_stick) dir[0] = dir[1] = m->mode == MODE_STICK ? 1 : -1;
-    bit_rock_root_directions(&m->rock, m->contact, dir + m->kroot);
+    if (m->has_stick) dir[0] = dir[1] = m->bit.mode == MODE_STICK ? 1 : -1;
+    bit_rock_root_directions(&m->rock, m->bit.contact, dir + m->kroot);
     return solver_set_root_directions(m->solver, dir);
 }
 
 /* ---- history of depth by angle ------------------------------------------------------ */
-
-static int record_sample(Lumped *m, double s, const double *y)
-{
-    double phi = disc_angle(m, s, y, bit(m));
-    if (phi > m->key_max) m->key_max = phi;
-    return delay_push(&m->surface, s, m->key_max, bit_depth(m, s, y));
-}
 
 /* CVODE's dense output, remembering the last evaluation until the solver moves */
 static int state_at(Lumped *m, double t, double *y)
@@ -267,10 +248,10 @@ static int record_to(Lumped *m, double t_limit)
 {
     double y[MAX_STATES];
     for (;;) {
-        double s = m->t0 + (double)m->next_k * m->dt;
+        double s = depth_record_next_time(&m->depth);
         if (s > t_limit) return 0;
-        if (state_at(m, s, y) || record_sample(m, s, y)) return 1;
-        m->next_k++;
+        if (state_at(m, s, y) || depth_record_push(&m->depth, disc_angle(m, s, y, bit(m)), bit_depth(m, s, y)))
+            return 1;
     }
 }
 
@@ -282,62 +263,40 @@ static int limit_step_for_delay(Lumped *m)
     if (m->rock.law != BitRockLaw_rgd) return 0;
     phi = disc_angle(m, ts, m->y_solver, bit(m));
     w = fmax(fabs(disc_speed(m, m->y_solver, bit(m))), 1.0);
-    room = delay_last_key(&m->surface) + 2 * PI / m->rock.blades - phi;
+    room = depth_record_room(&m->depth, &m->rock, phi);
     return solver_set_stop_time(m->solver, ts + fmax(0.25 * room / w, 1e-6));
 }
 
 /* ---- events ------------------------------------------------------------------------- */
 
-static const char *mode_name(const Lumped *m)
+/* the static torque on the bit at rest at (t, y) */
+static double static_torque_at_rest(Lumped *m, double t, const double *y)
 {
-    return m->mode == MODE_STICK ? "stick" : m->mode == MODE_SLIP ? (m->dir > 0 ? "slip forward" : "slip backward")
-                                                                   : "free";
-}
-
-static const char *contact_name(Contact c)
-{
-    return c == CONTACT_OFF ? "off bottom" : c == CONTACT_PARTIAL ? "partial contact" : "in contact";
+    BitMode mode = m->bit.mode;
+    BitLoad L;
+    m->bit.mode = MODE_STICK; /* the bit at rest */
+    L = bit_load(m, t, y);
+    m->bit.mode = mode;
+    return static_torque(m, &L);
 }
 
 static void settle_at_rest(Lumped *m, double t, const double *y)
 {
-    BitMode mode = m->mode;
-    BitLoad L;
-    double Tab, Ts;
-    m->mode = MODE_STICK; /* the bit at rest */
-    L = bit_load(m, t, y);
-    m->mode = mode;
-    Tab = applied_torque(m, t, y, 0.0);
-    Ts = static_torque(m, &L);
-    if (fabs(Tab) <= Ts) {
-        m->mode = MODE_STICK;
-    } else {
-        m->mode = MODE_SLIP;
-        m->dir = Tab > 0 ? 1 : -1;
-    }
+    bit_settle(&m->bit, applied_torque(m, t, y, 0.0), static_torque_at_rest(m, t, y));
 }
 
 static int handle_root(Lumped *m, double t, double *y, const int *info)
 {
-    BitMode before = m->mode;
-    int dir_before = m->dir;
-    Contact contact_before = m->contact;
-    if (m->nroots > m->kroot) m->contact = bit_rock_after_root(&m->rock, m->contact, info + m->kroot);
+    BitState before = m->bit;
+    if (m->nroots > m->kroot) m->bit.contact = bit_rock_after_root(&m->rock, m->bit.contact, info + m->kroot);
     if (m->has_stick && (info[0] || info[1])) {
         y[m->iw[bit(m)]] = 0.0;
-        if (before == MODE_STICK) {
-            m->mode = MODE_SLIP;
-            m->dir = applied_torque(m, t, y, 0.0) > 0 ? 1 : -1;
-        } else {
+        if (before.mode == MODE_STICK)
+            bit_break_away(&m->bit, applied_torque(m, t, y, 0.0));
+        else
             settle_at_rest(m, t, y);
-        }
     }
-    if (m->mode != before || m->dir != dir_before)
-        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s (applied torque %.6g N.m)", t,
-                     before == MODE_STICK ? "stick" : "slip", mode_name(m), applied_torque(m, t, y, 0.0));
-    if (CONTACT_ENGAGEMENT(m->contact) != CONTACT_ENGAGEMENT(contact_before))
-        instance_log(m->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s", t, contact_name(CONTACT_ENGAGEMENT(contact_before)),
-                     contact_name(CONTACT_ENGAGEMENT(m->contact)));
+    bit_log_changes(m->inst, t, &before, &m->bit, applied_torque(m, t, y, 0.0), static_torque_at_rest(m, t, y));
     memcpy(m->y_solver, y, sizeof m->y_solver);
     m->dense_valid = 0;
     if (solver_reinit(m->solver, t, y)) return 1;
@@ -371,9 +330,9 @@ static int restart_at_comm_point(Lumped *m)
     if (m->axial) {
         BitLoad L = bit_load(m, t, m->y);
         Contact c = bit_rock_contact_of(&m->rock, &L, string_force(m, m->y));
-        if (L.e != 0) m->contact = c;
+        if (L.e != 0) m->bit.contact = c;
     }
-    if (m->mode == MODE_STICK) settle_at_rest(m, t, m->y);
+    if (m->bit.mode == MODE_STICK) settle_at_rest(m, t, m->y);
     memcpy(m->y_solver, m->y, sizeof m->y_solver);
     m->dense_valid = 0;
     if (solver_reinit(m->solver, t, m->y)) return 1;
@@ -402,7 +361,7 @@ static void fill_outputs(Lumped *m, Instance *inst, double t)
     int b = bit(m);
     BitLoad L = bit_load(m, t, y);
     double depth = bit_depth(m, t, y), phi = disc_angle(m, t, y, b);
-    V(inst, bit_speed) = m->mode == MODE_STICK ? 0.0 : disc_speed(m, y, b);
+    V(inst, bit_speed) = m->bit.mode == MODE_STICK ? 0.0 : disc_speed(m, y, b);
     V(inst, bit_angle) = phi;
     V(inst, surface_speed) = disc_speed(m, y, 0);
     V(inst, surface_torque) = m->n > 1 ? m->k[0] * (disc_angle(m, t, y, 0) - disc_angle(m, t, y, 1)) +
@@ -412,13 +371,13 @@ static void fill_outputs(Lumped *m, Instance *inst, double t)
     /* a mode ends at a root: just before it the mode's force may be a rounding below 0 */
     V(inst, wob) = fmax(L.wob, 0.0);
     V(inst, tob) = bit_torque(m, t, y, &L);
-    V(inst, stuck) = m->mode == MODE_STICK;
+    V(inst, stuck) = m->bit.mode == MODE_STICK;
     V(inst, bit_depth) = depth;
     V(inst, rop) = bit_velocity(m, y);
     V(inst, hook_load) = m->M * GRAVITY - (m->axial ? string_force(m, y) : m->rock.wob0);
-    V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF ? 0.0 : L.e)
-                                                           : depth - delay_at(&m->surface, phi - 2 * PI);
-    V(inst, bit_bounce) = m->axial && (CONTACT_ENGAGEMENT(m->contact) == CONTACT_OFF || !(L.wob > 0));
+    V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->bit.contact) == CONTACT_OFF ? 0.0 : L.e)
+                                                           : depth_record_advance(&m->depth, depth, phi);
+    V(inst, bit_bounce) = m->axial && (CONTACT_ENGAGEMENT(m->bit.contact) == CONTACT_OFF || !(L.wob > 0));
 }
 
 static int lumped_step(Instance *inst, void *model, double t_end)
@@ -507,9 +466,7 @@ static int lumped_save(Instance *inst, void *model, Writer *w)
     put_int(w, LUMPED_STATE_VERSION);
     put_double(w, m->t_comm);
     put_doubles(w, m->y, MAX_STATES);
-    put_int(w, m->mode);
-    put_int(w, m->dir);
-    put_int(w, m->contact);
+    bit_state_save(&m->bit, w);
     put_double(w, m->w_drive);
     put_double(w, m->drive_torque);
     put_double(w, m->mud);
@@ -520,9 +477,7 @@ static int lumped_save(Instance *inst, void *model, Writer *w)
     put_double(w, m->z_hook0);
     put_bytes(w, &m->friction, sizeof m->friction);
     put_bytes(w, &m->rock, sizeof m->rock);
-    put_int(w, m->next_k);
-    put_double(w, m->key_max);
-    delay_save(&m->surface, w);
+    depth_record_save(&m->depth, w);
     return w->failed;
 }
 
@@ -535,9 +490,7 @@ static int lumped_restore(Instance *inst, void *model, Reader *r)
     }
     m->t_comm = get_double(r);
     get_doubles(r, m->y, MAX_STATES);
-    m->mode = (BitMode)get_int(r);
-    m->dir = (int)get_int(r);
-    m->contact = (Contact)get_int(r);
+    bit_state_restore(&m->bit, r);
     m->w_drive = get_double(r);
     m->drive_torque = get_double(r);
     m->mud = get_double(r);
@@ -548,9 +501,7 @@ static int lumped_restore(Instance *inst, void *model, Reader *r)
     m->z_hook0 = get_double(r);
     get_bytes(r, &m->friction, sizeof m->friction);
     get_bytes(r, &m->rock, sizeof m->rock);
-    m->next_k = get_int(r);
-    m->key_max = get_double(r);
-    if (delay_restore(&m->surface, r) || r->failed) return 1;
+    if (depth_record_restore(&m->depth, r)) return 1;
     return restart_at_comm_point(m);
 }
 
@@ -651,7 +602,7 @@ static void lumped_free(void *model)
     Lumped *m = (Lumped *)model;
     if (!m) return;
     solver_free(m->solver);
-    delay_free(&m->surface);
+    depth_record_free(&m->depth);
     free(m);
 }
 
@@ -659,7 +610,7 @@ static void lumped_free(void *model)
 static double steady_bit_torque(Lumped *m, double omega, const BitLoad *L)
 {
     if (bit_rock_has_stick(&m->rock, &m->friction))
-        return (omega >= 0 ? 1 : -1) * bit_rock_slip_torque(&m->rock, &m->friction, m->contact, L, fabs(omega));
+        return (omega >= 0 ? 1 : -1) * bit_rock_slip_torque(&m->rock, &m->friction, m->bit.contact, L, fabs(omega));
     return bit_rock_smooth_torque(&m->rock, &m->friction, L, omega);
 }
 
@@ -670,13 +621,13 @@ static int steady_start(Lumped *m, Instance *inst, double omega)
 {
     int i, b = bit(m);
     double e = 0.0, wob = m->rock.wob0, v_bit = m->hook_speed, u = 0.0, torque, angle = 0.0;
-    double span = m->surface.span, dphi;
+    double span = m->depth.surface.span, dphi;
     BitLoad L;
-    m->dir = omega >= 0 ? 1 : -1;
+    m->bit.dir = omega >= 0 ? 1 : -1;
     if (m->rock.law == BitRockLaw_formation_contact) {
         e = m->rock.wob0 / m->rock.kf;
         L.e = e, L.w = omega, L.v = v_bit;
-        m->contact = bit_rock_contact_of(&m->rock, &L, m->rock.wob0);
+        m->bit.contact = bit_rock_contact_of(&m->rock, &L, m->rock.wob0);
     } else if (m->rock.law == BitRockLaw_rgd && omega > 0) {
         const BitRock *r = &m->rock;
         double full = r->sigma * r->a * r->wear, cut = r->zeta * r->eps * r->a;
@@ -689,16 +640,16 @@ static int steady_start(Lumped *m, Instance *inst, double omega)
             v_bit = omega * e / (2 * PI);
         }
         L.e = e, L.w = omega, L.v = v_bit;
-        m->contact = bit_rock_contact_of(r, &L, r->wob0);
-        wob = rgd_wob(r, m->contact, e, rgd_cutting_factor(r, m->contact, omega, v_bit));
+        m->bit.contact = bit_rock_contact_of(r, &L, r->wob0);
+        wob = rgd_wob(r, m->bit.contact, e, rgd_cutting_factor(r, m->bit.contact, omega, v_bit));
         if (m->ka > 0) u = (r->wob0 + m->ca * (m->hook_speed - v_bit) - wob) / m->ka;
     }
     if (bit_rock_has_stick(&m->rock, &m->friction) && fabs(omega) < m->friction.band) {
         omega = 0.0;
-        m->mode = MODE_STICK;
+        m->bit.mode = MODE_STICK;
         torque = 0.0;
     } else {
-        m->mode = bit_rock_has_stick(&m->rock, &m->friction) ? MODE_SLIP : MODE_FREE;
+        m->bit.mode = bit_rock_has_stick(&m->rock, &m->friction) ? MODE_SLIP : MODE_FREE;
         L.e = e, L.w = omega, L.v = v_bit, L.wob = wob;
         torque = steady_bit_torque(m, omega, &L);
     }
@@ -724,10 +675,10 @@ static int steady_start(Lumped *m, Instance *inst, double omega)
         dphi = omega * m->dt;
         for (j = -count; j <= 0; j++) {
             double phi = (double)j * dphi;
-            if (delay_push(&m->surface, m->t0 + (double)j * m->dt, phi, x0 + v_bit * (double)j * m->dt)) return 1;
+            if (depth_record_seed(&m->depth, m->t0 + (double)j * m->dt, phi, x0 + v_bit * (double)j * m->dt)) return 1;
         }
     } else {
-        if (delay_push(&m->surface, m->t0, 0.0, hook_depth(m, m->t0) + u)) return 1;
+        if (depth_record_seed(&m->depth, m->t0, 0.0, hook_depth(m, m->t0) + u)) return 1;
     }
     (void)inst;
     return 0;
@@ -763,13 +714,11 @@ static int lumped_create(Instance *inst, void **model)
     m->w_drive = m->torque_mode ? 0.0 : V(inst, drive_speed);
     m->t_top = m->t_hook = m->t_comm = m->t0 = t0;
     m->dt = V(inst, wave_sample_time);
-    m->next_k = 1;
-    m->key_max = 0.0;
     m->has_stick = bit_rock_has_stick(&m->rock, &m->friction);
     m->kroot = m->has_stick ? 2 : 0;
     m->nroots = m->kroot + bit_rock_nroots(&m->rock);
-    m->contact = m->axial ? CONTACT_OFF : CONTACT_FULL;
-    m->mode = MODE_FREE;
+    m->bit.contact = m->axial ? CONTACT_OFF : CONTACT_FULL;
+    m->bit.mode = MODE_FREE;
 
     /* state layout: speeds, then angles of the discs that move, then u, v */
     for (i = 0; i < m->n; i++) m->iw[i] = m->ith[i] = -1;
@@ -782,19 +731,18 @@ static int lumped_create(Instance *inst, void **model)
     }
     m->nstates = s;
 
-    /* enough history for one revolution back, plus margin for the interpolation */
-    if (delay_init(&m->surface, 2 * PI + 1.0)) return 1;
+    if (depth_record_init(&m->depth, t0, m->dt)) return 1;
     if (V(inst, initial_state) == InitialState_steady) {
         if (steady_start(m, inst, V(inst, drive_speed))) return 1;
     } else {
-        if (delay_push(&m->surface, t0, 0.0, 0.0)) return 1;
+        if (depth_record_seed(&m->depth, t0, 0.0, 0.0)) return 1;
         if (m->axial) {
             BitLoad L0;
             L0.e = engagement(m, t0, m->y), L0.w = 0.0, L0.v = 0.0;
-            m->contact = bit_rock_contact_of(&m->rock, &L0, m->rock.wob0);
+            m->bit.contact = bit_rock_contact_of(&m->rock, &L0, m->rock.wob0);
         }
     }
-    if (m->has_stick && m->mode == MODE_FREE) settle_at_rest(m, t0, m->y);
+    if (m->has_stick && m->bit.mode == MODE_FREE) settle_at_rest(m, t0, m->y);
     memcpy(m->y_solver, m->y, sizeof m->y_solver);
 
     rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
@@ -824,9 +772,7 @@ static void lumped_log_statistics(Instance *inst, void *model)
 {
     Lumped *m = (Lumped *)model;
     solver_log_statistics(m->solver, "lumped");
-    if (m->late_queries)
-        instance_log(inst, fmi2OK, LOG_SOLVER, "lumped: %ld depth-of-cut queries reached past the recorded history",
-                     m->late_queries);
+    depth_record_log_statistics(inst, &m->depth, "lumped");
 }
 
 const ModelOps LUMPED_MODEL = {
