@@ -43,6 +43,18 @@ void bit_log_changes(Instance *inst, double t, const BitState *before, const Bit
                      bit_contact_name(b->contact));
 }
 
+void bit_outputs(Instance *inst, const BitState *b, DepthRecord *d, const BitRock *rock, int axial, const BitLoad *L,
+                 double x, double phi)
+{
+    int off = CONTACT_ENGAGEMENT(b->contact) == CONTACT_OFF;
+    /* a mode ends at a root: just before it the mode's force may be a rounding below 0 */
+    V(inst, wob) = fmax(L->wob, 0.0);
+    V(inst, stuck) = b->mode == MODE_STICK;
+    V(inst, bit_depth) = x;
+    V(inst, depth_of_cut) = rock->law == BitRockLaw_rgd ? (off ? 0.0 : L->e) : depth_record_advance(d, x, phi);
+    V(inst, bit_bounce) = axial && (off || !(L->wob > 0));
+}
+
 void bit_state_save(const BitState *b, Writer *w)
 {
     put_int(w, b->mode);

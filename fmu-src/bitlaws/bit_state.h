@@ -11,6 +11,7 @@
 #include "bit_rock.h"
 
 typedef enum { MODE_FREE, MODE_STICK, MODE_SLIP } BitMode;
+typedef struct DepthRecord DepthRecord; /* below */
 
 typedef struct {
     BitMode mode;    /* MODE_FREE: a friction law without a stick phase */
@@ -27,18 +28,22 @@ void bit_settle(BitState *b, double Tab, double Ts);
 void bit_break_away(BitState *b, double Tab);
 /* log what changed from before to b at t (applied and static torque of the new mode) */
 void bit_log_changes(Instance *inst, double t, const BitState *before, const BitState *b, double Tab, double Ts);
+/* the outputs of the bit and its law that every model gives alike: wob, stuck,
+ * bit_depth, depth_of_cut and bit_bounce, for the bit at angle phi and depth x */
+void bit_outputs(Instance *inst, const BitState *b, DepthRecord *d, const BitRock *rock, int axial, const BitLoad *L,
+                 double x, double phi);
 void bit_state_save(const BitState *b, Writer *w);
 void bit_state_restore(BitState *b, Reader *r);
 
 /* Depth of the bit by the largest bit angle it has reached, sampled on the grid
  * t0 + k dt (the samples before t0 of a steady start are seeded directly). */
-typedef struct {
+struct DepthRecord {
     DelayBuffer surface;
     double t0, dt;
     long k;             /* grid index of the next sample */
     double key_max;     /* the largest bit angle recorded */
     long late_queries;  /* rgd: depth-of-cut queries past the record (diagnostics) */
-} DepthRecord;
+};
 
 /* enough history for one revolution back, plus margin for the interpolation */
 int depth_record_init(DepthRecord *d, double t0, double dt);

@@ -18,6 +18,17 @@ void friction_read(Friction *f, const Instance *inst)
     f->alpha2 = V(inst, alpha2);
 }
 
+int friction_validate(Instance *inst)
+{
+    int bad = 0;
+    if (V(inst, friction_law) != FrictionLaw_none)
+        bad |= instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
+    if (V(inst, friction_law) == FrictionLaw_karnopp_stribeck)
+        bad |= instance_require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0",
+                                V(inst, karnopp_band));
+    return bad;
+}
+
 int friction_has_stick(const Friction *f) { return f->law == FrictionLaw_karnopp_stribeck; }
 
 double friction_static_torque(const Friction *f, double wob)

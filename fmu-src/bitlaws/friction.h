@@ -13,6 +13,8 @@ typedef struct {
 } Friction;
 
 void friction_read(Friction *f, const Instance *inst);
+/* the law's parameters beyond the table's limits: bit_radius, karnopp_band (logs, returns non-zero) */
+int friction_validate(Instance *inst);
 /* 1 if the law has a stick phase (a static friction to overcome) */
 int friction_has_stick(const Friction *f);
 /* largest static friction torque [N.m] at weight on bit w [N] */

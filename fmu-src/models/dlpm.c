@@ -43,6 +43,7 @@
 #include "../line_modes.h"
 #include "../serialize.h"
 #include "../solver.h"
+#include "string_section.h"
 #include "../wave_history.h"
 
 #define PI 3.141592653589793
@@ -463,17 +464,11 @@ static void fill_outputs(Dlpm *m, Instance *inst, double t)
     V(inst, surface_speed) = w_top;
     V(inst, surface_torque) = m->tor.Zp * (w_top - 2 * wave_in_top(&m->tor, t));
     V(inst, twist) = theta_top - y[THETA_BIT];
-    /* a mode ends at a root: just before it the mode's force may be a rounding below 0 */
-    V(inst, wob) = fmax(L.wob, 0.0);
     V(inst, tob) = friction_torque(m, t, y[W_BIT], &L);
-    V(inst, stuck) = m->bit.mode == MODE_STICK;
-    V(inst, bit_depth) = depth;
     V(inst, rop) = m->axial ? y[m->iv] : m->hook_speed;
     V(inst, hook_load) = m->weight - m->rock.wob0 -
                          (m->axial ? m->ax.Zp * (m->hook_speed - 2 * wave_in_top(&m->ax, t)) : 0.0);
-    V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->bit.contact) == CONTACT_OFF ? 0.0 : L.e)
-                                                           : depth_record_advance(&m->depth, depth, y[THETA_BIT]);
-    V(inst, bit_bounce) = m->axial && (CONTACT_ENGAGEMENT(m->bit.contact) == CONTACT_OFF || !(L.wob > 0));
+    bit_outputs(inst, &m->bit, &m->depth, &m->rock, m->axial, &L, depth, y[THETA_BIT]);
 }
 
 static int dlpm_step(Instance *inst, void *model, double t_end)
@@ -584,26 +579,24 @@ static double top_speed(Dlpm *m, Line *l)
 
 static double bit_speed_of(Dlpm *m, Line *l) { return l == &m->ax ? m->y[m->iv] : m->y[W_BIT]; }
 
+/* a recorded wave at s, carried on linearly from its last sample to its value now
+ * (the communication point) */
+static double wave_until_now(const Dlpm *m, WaveHistory *w, double s, double now)
+{
+    double last = wave_last_time(w), v_last;
+    if (s <= last) return wave_at(w, s);
+    v_last = wave_at(w, last);
+    return v_last + (now - v_last) * (s - last) / (m->t_comm - last);
+}
+
 static double edge_A(Dlpm *m, Line *l, double s)
 {
-    double last = wave_last_time(&l->A);
-    if (s <= last) return wave_at(&l->A, s);
-    {
-        double at_t = top_speed(m, l) - wave_in_top(l, m->t_comm);
-        double v_last = wave_at(&l->A, last);
-        return v_last + (at_t - v_last) * (s - last) / (m->t_comm - last);
-    }
+    return wave_until_now(m, &l->A, s, top_speed(m, l) - wave_in_top(l, m->t_comm));
 }
 
 static double edge_B(Dlpm *m, Line *l, double s)
 {
-    double last = wave_last_time(&l->B);
-    if (s <= last) return wave_at(&l->B, s);
-    {
-        double at_t = bit_speed_of(m, l) - wave_in_bit(l, m->t_comm);
-        double v_last = wave_at(&l->B, last);
-        return v_last + (at_t - v_last) * (s - last) / (m->t_comm - last);
-    }
+    return wave_until_now(m, &l->B, s, bit_speed_of(m, l) - wave_in_bit(l, m->t_comm));
 }
 
 static double pipe_up(Dlpm *m, Line *l, double s)
@@ -712,7 +705,6 @@ static int dlpm_restore(Instance *inst, void *model, Reader *r)
 
 /* ---- set-up ----------------------------------------------------------------------- */
 
-static double polar_moment(double od, double id) { return PI / 32.0 * (pow(od, 4) - pow(id, 4)); }
 
 static double area(double od, double id) { return PI / 4.0 * (od * od - id * id); }
 
@@ -723,27 +715,9 @@ static int dlpm_validate(Instance *inst)
 {
     int bad = 0, axial = V(inst, bit_rock_law) != BitRockLaw_imposed_wob;
     double rho = V(inst, density), G = V(inst, shear_modulus), E = V(inst, youngs_modulus), delay_min;
-    bad |= instance_require(inst, V(inst, pipe_length) > 0, "pipe_length = %g m: must be > 0", V(inst, pipe_length));
-    bad |= instance_require(inst, V(inst, pipe_od) > 0, "pipe_od = %g m: must be > 0", V(inst, pipe_od));
-    bad |= instance_require(inst, V(inst, pipe_id) < V(inst, pipe_od), "pipe_id = %g m: must be smaller than pipe_od = %g m",
-                   V(inst, pipe_id), V(inst, pipe_od));
-    if (V(inst, collar_length) > 0) {
-        bad |= instance_require(inst, V(inst, collar_od) > 0, "collar_od = %g m: must be > 0", V(inst, collar_od));
-        bad |= instance_require(inst, V(inst, collar_id) < V(inst, collar_od),
-                       "collar_id = %g m: must be smaller than collar_od = %g m", V(inst, collar_id), V(inst, collar_od));
-    }
-    bad |= instance_require(inst, rho > 0, "density = %g kg/m3: must be > 0", rho);
-    bad |= instance_require(inst, G > 0, "shear_modulus = %g Pa: must be > 0", G);
-    bad |= instance_require(inst, E > 0, "youngs_modulus = %g Pa: must be > 0", E);
+    bad |= string_validate(inst);
     bad |= instance_require(inst, V(inst, bha_inertia) > 0, "bha_inertia = %g kg.m2: must be > 0", V(inst, bha_inertia));
-    if (V(inst, drive_mode) == DriveMode_torque)
-        bad |= instance_require(inst, V(inst, drive_inertia) > 0, "drive_inertia = %g kg.m2: must be > 0 in torque mode",
-                       V(inst, drive_inertia));
-    if (V(inst, friction_law) != FrictionLaw_none)
-        bad |= instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
-    if (V(inst, friction_law) == FrictionLaw_karnopp_stribeck)
-        bad |= instance_require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0",
-                       V(inst, karnopp_band));
+    bad |= friction_validate(inst);
     bad |= bit_rock_validate(inst);
     if (bad) return 1;
     {
@@ -829,11 +803,11 @@ static int dlpm_create(Instance *inst, void **model)
     if (!m) return 1;
     *model = m;
     m->inst = inst;
-    Jp = polar_moment(V(inst, pipe_od), V(inst, pipe_id));
+    Jp = section_polar_moment(V(inst, pipe_od), V(inst, pipe_id));
     Ap = area(V(inst, pipe_od), V(inst, pipe_id));
     m->compliance = V(inst, pipe_length) / (G * Jp);
     if (has_collar) {
-        Jc = polar_moment(V(inst, collar_od), V(inst, collar_id));
+        Jc = section_polar_moment(V(inst, collar_od), V(inst, collar_id));
         Ac = area(V(inst, collar_od), V(inst, collar_id));
         m->compliance += V(inst, collar_length) / (G * Jc);
     }

@@ -57,6 +57,7 @@
 #include "../serialize.h"
 #include "../solver.h"
 #include "fe_element.h"
+#include "string_section.h"
 #include "fe_linalg.h"
 
 #define PI 3.141592653589793
@@ -125,8 +126,6 @@ typedef struct {
 static double *zeros(size_t n) { return (double *)calloc(n ? n : 1, sizeof(double)); }
 
 static int family_of(int local) { return local == FE_U ? FAMILY_AXIAL : local == FE_PHI ? FAMILY_TORSION : FAMILY_BENDING; }
-
-static double polar_of(double od, double id) { return PI / 32.0 * (pow(od, 4) - pow(id, 4)); }
 
 /* ---- bit laws ---------------------------------------------------------------------- */
 
@@ -745,7 +744,7 @@ static int build_mesh(Fe *m, Instance *inst)
         el->length = collar ? V(inst, collar_length) / nc : V(inst, pipe_length) / np;
         el->area = PI / 4.0 * (od * od - id * id);
         el->inertia = PI / 64.0 * (pow(od, 4) - pow(id, 4));
-        el->polar = polar_of(od, id);
+        el->polar = section_polar_moment(od, id);
         m->weight += rho * GRAVITY * el->area * el->length;
     }
     /* static axial force from the bit up: weight below minus the static WOB */
@@ -1135,28 +1134,12 @@ static int fe_validate(Instance *inst)
 {
     int bad = 0, s;
     double length = V(inst, pipe_length) + V(inst, collar_length);
-    bad |= instance_require(inst, V(inst, pipe_length) > 0, "pipe_length = %g m: must be > 0", V(inst, pipe_length));
-    bad |= instance_require(inst, V(inst, pipe_od) > 0, "pipe_od = %g m: must be > 0", V(inst, pipe_od));
-    bad |= instance_require(inst, V(inst, pipe_id) < V(inst, pipe_od), "pipe_id = %g m: must be smaller than pipe_od = %g m",
-                   V(inst, pipe_id), V(inst, pipe_od));
-    if (V(inst, collar_length) > 0) {
-        bad |= instance_require(inst, V(inst, collar_od) > 0, "collar_od = %g m: must be > 0", V(inst, collar_od));
-        bad |= instance_require(inst, V(inst, collar_id) < V(inst, collar_od),
-                       "collar_id = %g m: must be smaller than collar_od = %g m", V(inst, collar_id), V(inst, collar_od));
+    bad |= string_validate(inst);
+    if (V(inst, collar_length) > 0)
         bad |= instance_require(inst, V(inst, fe_collar_elements) >= 1,
                        "fe_collar_elements = %g: must be >= 1 when collar_length = %g m > 0",
                        V(inst, fe_collar_elements), V(inst, collar_length));
-    }
-    bad |= instance_require(inst, V(inst, density) > 0, "density = %g kg/m3: must be > 0", V(inst, density));
-    bad |= instance_require(inst, V(inst, shear_modulus) > 0, "shear_modulus = %g Pa: must be > 0", V(inst, shear_modulus));
-    bad |= instance_require(inst, V(inst, youngs_modulus) > 0, "youngs_modulus = %g Pa: must be > 0", V(inst, youngs_modulus));
-    if (V(inst, drive_mode) == DriveMode_torque)
-        bad |= instance_require(inst, V(inst, drive_inertia) > 0, "drive_inertia = %g kg.m2: must be > 0 in torque mode",
-                       V(inst, drive_inertia));
-    if (V(inst, friction_law) != FrictionLaw_none)
-        bad |= instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
-    if (V(inst, friction_law) == FrictionLaw_karnopp_stribeck)
-        bad |= instance_require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0", V(inst, karnopp_band));
+    bad |= friction_validate(inst);
     for (s = 0; s < MAX_STABILIZERS; s++) {
         double h = inst->values[VR_stabilizer_1_height + s];
         bad |= instance_require(inst, h < length, "stabilizer_%d_height = %g m: must be below the string length %g m", s + 1,

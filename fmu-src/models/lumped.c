@@ -368,16 +368,10 @@ static void fill_outputs(Lumped *m, Instance *inst, double t)
                                              m->c[0] * (disc_speed(m, y, 0) - disc_speed(m, y, 1))
                                        : m->drive_torque;
     V(inst, twist) = disc_angle(m, t, y, 0) - phi;
-    /* a mode ends at a root: just before it the mode's force may be a rounding below 0 */
-    V(inst, wob) = fmax(L.wob, 0.0);
     V(inst, tob) = bit_torque(m, t, y, &L);
-    V(inst, stuck) = m->bit.mode == MODE_STICK;
-    V(inst, bit_depth) = depth;
     V(inst, rop) = bit_velocity(m, y);
     V(inst, hook_load) = m->M * GRAVITY - (m->axial ? string_force(m, y) : m->rock.wob0);
-    V(inst, depth_of_cut) = m->rock.law == BitRockLaw_rgd ? (CONTACT_ENGAGEMENT(m->bit.contact) == CONTACT_OFF ? 0.0 : L.e)
-                                                           : depth_record_advance(&m->depth, depth, phi);
-    V(inst, bit_bounce) = m->axial && (CONTACT_ENGAGEMENT(m->bit.contact) == CONTACT_OFF || !(L.wob > 0));
+    bit_outputs(inst, &m->bit, &m->depth, &m->rock, m->axial, &L, depth, phi);
 }
 
 static int lumped_step(Instance *inst, void *model, double t_end)
@@ -526,11 +520,7 @@ static int lumped_validate(Instance *inst)
         bad |= instance_require(inst, inst->values[VR_lumped_stiffness_1 + i] > 0,
                        "lumped_stiffness_%d = %g N.m/rad: must be > 0 between discs %d and %d of the chain", i + 1,
                        inst->values[VR_lumped_stiffness_1 + i], i + 1, i + 2);
-    if (V(inst, friction_law) != FrictionLaw_none || V(inst, bit_rock_law) == BitRockLaw_rgd)
-        bad |= instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
-    if (V(inst, friction_law) == FrictionLaw_karnopp_stribeck)
-        bad |= instance_require(inst, V(inst, karnopp_band) > 0, "karnopp_band = %g rad/s: must be > 0",
-                       V(inst, karnopp_band));
+    bad |= friction_validate(inst); /* and bit_rock_validate: bit_radius for rgd */
     bad |= bit_rock_validate(inst);
     return bad;
 }
