@@ -180,31 +180,28 @@ def critical_point(package, base, overrides, settings):
         return sticks(package, base, overrides, settings, v)
 
     extra = {}
+    low, high = lo, hi
     if settings.get("scan", 0) >= 2:
         n = settings["scan"]
         grid = [lo + (hi - lo) * i / (n - 1) for i in range(n)]
         stuck = [test(v) for v in grid]
         extra["scan_switches"] = sum(a != b for a, b in zip(stuck, stuck[1:]))
-        if not any(stuck):
-            return {col: nan, "highest_sticking": nan, "lowest_smooth": lo, "runs": runs, **extra,
-                    "_status": "below_range",
-                    "_message": f"no stick-slip at any of the {n} scanned values from {lo:g} {unit}: "
-                                "the critical value is below them"}
-        if stuck[-1]:
-            return {col: nan, "highest_sticking": hi, "lowest_smooth": nan, "runs": runs, **extra,
-                    "_status": "above_range",
-                    "_message": f"stick-slip at high = {hi:g} {unit}: the critical value is above it"}
-        k = max(i for i, s in enumerate(stuck) if s)
-        lo, hi = grid[k], grid[k + 1]
+        below, above = not any(stuck), stuck[-1]
+        where = f"any of the {n} scanned values from {lo:g} {unit}: the critical value is below them"
+        if not (below or above):
+            k = max(i for i, s in enumerate(stuck) if s)
+            lo, hi = grid[k], grid[k + 1]
     else:
-        if not test(lo):
-            return {col: nan, "highest_sticking": nan, "lowest_smooth": lo, "runs": runs,
-                    "_status": "below_range",
-                    "_message": f"no stick-slip at low = {lo:g} {unit}: the critical value is below it"}
-        if test(hi):
-            return {col: nan, "highest_sticking": hi, "lowest_smooth": nan, "runs": runs,
-                    "_status": "above_range",
-                    "_message": f"stick-slip at high = {hi:g} {unit}: the critical value is above it"}
+        below = not test(lo)
+        above = not below and test(hi)
+        where = f"low = {lo:g} {unit}: the critical value is below it"
+    if below:
+        return {col: nan, "highest_sticking": nan, "lowest_smooth": low, "runs": runs, **extra,
+                "_status": "below_range", "_message": f"no stick-slip at {where}"}
+    if above:
+        return {col: nan, "highest_sticking": high, "lowest_smooth": nan, "runs": runs, **extra,
+                "_status": "above_range",
+                "_message": f"stick-slip at high = {high:g} {unit}: the critical value is above it"}
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
         if test(mid):
