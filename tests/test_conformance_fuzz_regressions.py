@@ -70,3 +70,13 @@ def test_steps_up_to_the_end_of_the_clock_range_work_and_beyond_it_are_refused()
         assert any("fmi2DoStep: t + h = " in m and "outside the FMU's time range" in m for m in fmu.errors())
     finally:
         fmu.free()
+
+
+# 3. rgd-root-directions: with bit_rock_law = rgd (always a stick phase) the DLPM and
+#    the lumped model have 2 Karnopp + 4 contact roots but sized their root arrays for
+#    5: the root directions wrote one int past a stack array (ASan: stack-buffer-
+#    overflow in bit_rock_root_directions) and CVodeGetRootInfo one past the DLPM's
+#    root_info.  The arrays now hold 2 + BIT_ROCK_MAX_ROOTS.  A release build shows
+#    nothing, so the check is ASan's: `make check-memory` runs rgd and
+#    formation_contact for every model (tests/memcheck/memcheck_driver.c), and `make
+#    fuzz` replays the input (tests/fuzz/regressions/rgd-root-directions).

@@ -78,6 +78,8 @@ double bit_rock_smooth_torque(const BitRock *b, const Friction *f, const BitLoad
 /* contact root functions: how many, their values, directions for a mode, the mode
  * after the roots in info fired, and the mode a given state implies */
 int bit_rock_nroots(const BitRock *b);
+/* the most any law has (rgd) */
+#define BIT_ROCK_MAX_ROOTS 4
 void bit_rock_roots(const BitRock *b, const BitLoad *L, double *g);
 void bit_rock_root_directions(const BitRock *b, Contact mode, int *dir);
 Contact bit_rock_after_root(const BitRock *b, Contact mode, const int *info);

@@ -48,7 +48,8 @@
 
 #define PI 3.141592653589793
 #define GRAVITY 9.80665
-#define MAX_ROOTS 5
+/* the Karnopp pair, then the law's contact roots */
+#define MAX_ROOTS (2 + BIT_ROCK_MAX_ROOTS)
 #ifndef MAX_ORDER
 #define MAX_ORDER 5
 #endif
@@ -225,7 +226,7 @@ static int roots(double t, const double *y, double *g, void *user)
  * samples, or a crossing of the static friction inside one step goes unseen. */
 static int set_mode_settings(Dlpm *m)
 {
-    int dir[MAX_ROOTS] = {0, 0, 0, 0, 0};
+    int dir[MAX_ROOTS] = {0};
     if (m->nroots == 0) return 0;
     if (m->has_stick && m->bit.mode != MODE_FREE) {
         if (solver_set_max_step(m->solver, m->bit.mode == MODE_STICK ? m->dt : m->delay_min - 4 * m->dt)) return 1;

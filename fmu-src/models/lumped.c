@@ -44,7 +44,8 @@
 #define GRAVITY 9.80665
 #define MAX_DISCS 8
 #define MAX_STATES (2 * MAX_DISCS + 2)
-#define MAX_ROOTS 5
+/* the Karnopp pair, then the law's contact roots */
+#define MAX_ROOTS (2 + BIT_ROCK_MAX_ROOTS)
 
 typedef struct {
     Instance *inst;
@@ -72,7 +73,7 @@ typedef struct {
     BitState bit;
     int root_pending;
     double t_root, y_root[MAX_STATES];
-    int root_info[MAX_ROOTS + 2];
+    int root_info[MAX_ROOTS];
     double t_comm;
     DepthRecord depth;
     double t0, dt;
@@ -221,7 +222,7 @@ static int roots(double t, const double *y, double *g, void *user)
 
 static int set_root_directions(Lumped *m)
 {
-    int dir[MAX_ROOTS] = {0, 0, 0, 0, 0};
+    int dir[MAX_ROOTS] = {0};
     if (m->nroots == 0) return 0;
     if (m->has_stick) dir[0] = dir[1] = m->bit.mode == MODE_STICK ? 1 : -1;
     bit_rock_root_directions(&m->rock, m->bit.contact, dir + m->kroot);

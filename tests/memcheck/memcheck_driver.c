@@ -213,6 +213,11 @@ static const Case CASES[] = {
      0},
     {"steady start", {{VR_initial_state, InitialState_steady}, {0, 0}}, 0},
     {"tanh-rational bit", {{VR_friction_law, FrictionLaw_tanh_rational}, {0, 0}}, 0},
+    /* the axial laws: their contact roots come after the Karnopp pair */
+    {"rgd bit, 30 m/h", {{VR_bit_rock_law, BitRockLaw_rgd}, {VR_hook_speed, 30.0 / 3600.0}, {0, 0}}, 0},
+    {"formation contact, 30 m/h",
+     {{VR_bit_rock_law, BitRockLaw_formation_contact}, {VR_hook_speed, 30.0 / 3600.0}, {0, 0}},
+     0},
 };
 
 static int initialize(fmi2Component c, int model, const Case *k, Env *env)
