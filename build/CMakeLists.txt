@@ -23,11 +23,14 @@ foreach(lib ${SUNDIALS_COMPONENTS})
 endforeach()
 find_path(SUNDIALS_INCLUDE cvode/cvode.h REQUIRED)
 
-# The generic FMI layer and its helpers: every FMU of the project links these.
-file(GLOB FMI_LAYER_SOURCES "${ROOT}/fmu-src/*.c")
+# The generic FMI 2.0 layer: every FMU of the project links it.  The solver layer
+# (CVODE) only the FMUs whose models integrate ODEs.
+file(GLOB FMI_LAYER_SOURCES "${ROOT}/fmu-src/fmi2/*.c")
+file(GLOB SOLVER_SOURCES "${ROOT}/fmu-src/solver/*.c")
 
 # add_fmu(NAME TABLE_DIR SOURCES...): one FMU binary from the generic layer, the
-# tables in TABLE_DIR (variables/*.csv, types.csv) and the model sources.
+# tables in TABLE_DIR (variables/*.csv, types.csv) and the model sources; SUNDIALS
+# is linked when the sources include the solver layer.
 function(add_fmu NAME TABLE_DIR)
   set(GEN "${CMAKE_BINARY_DIR}/generated/${NAME}")
   set(TREE "${CMAKE_BINARY_DIR}/fmus/${NAME}")
@@ -46,27 +49,31 @@ function(add_fmu NAME TABLE_DIR)
   target_compile_options(${NAME} PRIVATE -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter
                          -fvisibility=hidden -O2)
   target_compile_definitions(${NAME} PRIVATE _POSIX_C_SOURCE=200809L)
-  target_link_libraries(${NAME} PRIVATE -Wl,--start-group ${SUNDIALS_STATIC} -Wl,--end-group m
-                        -static-libgcc -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+  set(LIBRARIES "")
+  set(LIBRARY_WORDS "")
+  if(ARGN MATCHES "fmu-src/solver/")
+    set(LIBRARIES -Wl,--start-group ${SUNDIALS_STATIC} -Wl,--end-group)
+    string(REPLACE ";" " " LIBRARY_WORDS "${SUNDIALS_COMPONENTS}")
+  endif()
+  target_link_libraries(${NAME} PRIVATE ${LIBRARIES} m -static-libgcc -Wl,--exclude-libs,ALL -Wl,--no-undefined)
   set_target_properties(${NAME} PROPERTIES PREFIX "" OUTPUT_NAME "${NAME}"
                         LIBRARY_OUTPUT_DIRECTORY "${TREE}/binaries/linux64")
   # the source FMU: sources/ with the C files, the project headers they include,
   # buildDescription.xml and a CMakeLists.txt for users (build/source_fmu.py)
-  string(REPLACE ";" " " SUNDIALS_WORDS "${SUNDIALS_COMPONENTS}")
   add_custom_command(TARGET ${NAME} POST_BUILD
     COMMAND ${CMAKE_COMMAND} -E copy "${GEN}/modelDescription.xml" "${TREE}/modelDescription.xml"
     COMMAND Python3::Interpreter "${ROOT}/build/source_fmu.py" --name ${NAME} --root "${ROOT}" --generated "${GEN}"
-            --out "${TREE}/sources" --libraries "${SUNDIALS_WORDS}" ${FMI_LAYER_SOURCES} ${ARGN} "${GEN}/variables.c"
+            --out "${TREE}/sources" --libraries "${LIBRARY_WORDS}" ${FMI_LAYER_SOURCES} ${ARGN} "${GEN}/variables.c"
     VERBATIM)
   set_target_properties(${NAME} PROPERTIES LINK_DEPENDS
                         "${ROOT}/build/source_fmu.py;${ROOT}/build/source-fmu/CMakeLists.txt")
 endfunction()
 
-file(GLOB_RECURSE DRILLSTRING_SOURCES "${ROOT}/fmu-src/models/*.c" "${ROOT}/fmu-src/bitlaws/*.c")
-add_fmu(Drillstring "${ROOT}/modelDescription" ${DRILLSTRING_SOURCES})
+file(GLOB_RECURSE DRILLSTRING_SOURCES "${ROOT}/fmu-src/drillstring/*.c")
+add_fmu(Drillstring "${ROOT}/modelDescription/drillstring" ${SOLVER_SOURCES} ${DRILLSTRING_SOURCES})
 
 # The top drive (controller + motor) for the Drillstring's torque mode: the same FMI
-# layer, its own model and registry (not fmu-src/models/registry.c).
+# layer, its own model and registry (not fmu-src/drillstring/registry.c), no solver.
 file(GLOB TOPDRIVE_SOURCES "${ROOT}/fmu-src/topdrive/*.c")
 add_fmu(TopDrive "${ROOT}/modelDescription/topdrive" ${TOPDRIVE_SOURCES})
 

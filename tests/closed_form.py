@@ -5,7 +5,7 @@ these functions can check the time-domain reference (reference_dlpm.py) and
 the FMU without sharing their numerics.
 
 Units are SI throughout: m, kg/m3, Pa, kg.m2, N.m.s/rad, rad/s, N, N.m, s.
-Parameter names are the FMU variable names (modelDescription/variables/
+Parameter names are the FMU variable names (modelDescription/drillstring/variables/
 common.csv); missing names take the values of reference string B
 (design/physics.md, "Reference string B").
 """

@@ -50,7 +50,7 @@ NAVARRO_LOPEZ = dict(model="lumped", drive_mode="torque", karnopp_band=1e-6)  # 
 
 def chain(params, n_max=8):
     """(inertias, stiffnesses, dampers, ground dampers) of an FMU parameter set."""
-    # the FMU's defaults (modelDescription/variables/lumped.csv): Navarro-Lopez 4-DOF
+    # the FMU's defaults (modelDescription/drillstring/variables/lumped.csv): Navarro-Lopez 4-DOF
     defaults = {"lumped_inertia": [930.0, 2782.25, 750.0, 471.97, 0, 0, 0, 0],
                 "lumped_stiffness": [698.063, 1080.0, 907.48, 0, 0, 0, 0],
                 "lumped_damping": [139.61, 190.0, 181.49, 0, 0, 0, 0],

@@ -33,7 +33,9 @@ foreach(lib @SUNDIALS_LIBRARIES@)
   endif()
   list(APPEND SUNDIALS_LIBRARIES "${SUNDIALS_${lib}}")
 endforeach()
-find_path(SUNDIALS_INCLUDE cvode/cvode.h REQUIRED)
+if(NOT "@SUNDIALS_LIBRARIES@" STREQUAL "")
+  find_path(SUNDIALS_INCLUDE cvode/cvode.h REQUIRED)
+endif()
 
 add_library(@NAME@ SHARED
     @SOURCES@)

@@ -2,7 +2,7 @@
  * selects the control law inside it. */
 #include <stdio.h>
 
-#include "../instance.h"
+#include "fmi2/instance.h"
 
 extern const ModelOps TOPDRIVE_MODEL;
 

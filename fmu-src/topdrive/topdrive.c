@@ -15,8 +15,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "../instance.h"
-#include "../serialize.h"
+#include "fmi2/instance.h"
+#include "fmi2/serialize.h"
 
 typedef struct {
     double integral; /* PI: ki * integral of the speed error [N.m] */

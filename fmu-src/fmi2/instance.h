@@ -1,0 +1,103 @@
+/* The one struct that owns an FMU instance, and the interface every model implements.
+ *
+ * The FMI layer (fmi2_layer.c) knows nothing about drillstrings: it stores variable
+ * values in Instance.values (indexed by value reference), enforces the call sequence
+ * and hands the physics to the ModelOps of the selected model. */
+#ifndef INSTANCE_H
+#define INSTANCE_H
+
+#include <stdarg.h>
+#include "fmi2Functions.h"
+#include "fmi2/serialize.h"
+#include "variables.h"
+
+typedef enum {
+    STATE_INSTANTIATED = 1 << 0,
+    STATE_INITIALIZATION = 1 << 1,
+    STATE_STEP_COMPLETE = 1 << 2,
+    STATE_STEP_FAILED = 1 << 3,
+    STATE_TERMINATED = 1 << 4,
+    STATE_ERROR = 1 << 5,
+    STATE_FATAL = 1 << 6
+} FmiState;
+
+typedef enum {
+    LOG_STATUS_ERROR = 1 << 0,
+    LOG_STATUS_WARNING = 1 << 1,
+    LOG_EVENTS = 1 << 2,
+    LOG_SOLVER = 1 << 3,
+    LOG_CALLS = 1 << 4
+} LogCategory;
+
+typedef struct Instance Instance;
+
+/* A model is a table of these functions; each returns 0 on success and logs its own
+ * errors (naming the variable and value) before returning non-zero. */
+typedef struct {
+    const char *name;
+    /* physical checks of the parameters beyond the table's min/max */
+    int (*validate)(Instance *inst);
+    /* allocate the model, set the initial state at inst->time, fill outputs and
+     * calculated parameters */
+    int (*create)(Instance *inst, void **model);
+    /* advance from inst->time to t_end (> inst->time) and fill the outputs */
+    int (*step)(Instance *inst, void *model, double t_end);
+    /* Outputs too costly for every step (string_energy), computed when asked for:
+     * return 1 and set *value if vr is one of them. May be NULL. */
+    int (*lazy_output)(Instance *inst, void *model, unsigned int vr, double *value);
+    /* Write the complete state at the last communication point (no pointers).
+     * Afterwards the model continues exactly as one restored from these bytes
+     * would, e.g. it restarts its solver there, so a replay from a saved state
+     * repeats the original run bit for bit. */
+    int (*save)(Instance *inst, void *model, Writer *w);
+    /* Read what save wrote into a model just created from the same parameters. */
+    int (*restore)(Instance *inst, void *model, Reader *r);
+    /* CVODE statistics and the like, logged at terminate */
+    void (*log_statistics)(Instance *inst, void *model);
+    void (*free)(void *model);
+} ModelOps;
+
+struct Instance {
+    char *name;
+    fmi2CallbackLogger logger;
+    fmi2ComponentEnvironment environment;
+    char *resource_dir;     /* fmuResourceLocation decoded to a local path, or NULL */
+    int logging_on;
+    unsigned int log_categories;
+
+    FmiState state;
+    double time;            /* the FMU's clock: the last communication point */
+    double start_time;
+    double values[VR_MAX];  /* every variable, indexed by value reference */
+    double starts[VR_MAX];  /* start values: the table's, then resources/start_values.csv */
+    int inputs_changed;     /* an input or tunable parameter changed since the last step */
+    double tolerance;       /* the importer's relative tolerance (fmi2SetupExperiment), 0 = none */
+
+    const ModelOps *ops;
+    void *model;
+};
+
+/* values[] accessor by variable name: V(inst, pipe_length) */
+#define V(inst, name) ((inst)->values[VR_##name])
+
+void instance_log(Instance *inst, fmi2Status status, LogCategory category, const char *fmt, ...)
+#ifdef __GNUC__
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+/* A parameter check at initialization: when !ok, log the formatted message
+ * ("pipe_id = 0.13 m: must be smaller than pipe_od = 0.127 m") as an error of
+ * fmi2ExitInitializationMode; returns 1 when the check failed. */
+int instance_require(Instance *inst, int ok, const char *fmt, ...)
+#ifdef __GNUC__
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* The model this instance's parameters select, or NULL (models.c: one registry per FMU) */
+const ModelOps *model_ops(const Instance *inst);
+/* "what the registry offers", for the message when model_ops returns NULL */
+const char *model_selection(const Instance *inst, char *buffer, size_t size);
+
+#endif
