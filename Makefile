@@ -9,7 +9,7 @@ SSP ?= examples/drilling_system.ssp
 # maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j); clang: make fuzz (libFuzzer)
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless clang
 
-.PHONY: all setup system-packages fmu demo test test-slow bench clean check-memory crosscheck importers importers-slow fuzz soak
+.PHONY: all setup system-packages fmu demo test test-slow bench bench-instructions clean check-memory crosscheck importers importers-slow fuzz soak
 
 all: fmu
 
@@ -119,6 +119,13 @@ bench: fmu
 	$(PY) bench/run_sweep_bench.py
 	$(PY) bench/run_axial_bench.py
 	$(PY) bench/fe_bench.py
+	$(MAKE) bench-instructions
+
+# Instructions (callgrind Ir) per simulated second of the bench cases, on $(BUILD)/fmu;
+# BENCH_COMPARE=OTHER.json prints the ratios and fails on a rise above 3 %
+BENCH_COMPARE ?=
+bench-instructions: fmu
+	$(PY) bench/callgrind_bench.py --fmu-dir $(BUILD)/fmu $(if $(BENCH_COMPARE),--compare $(BENCH_COMPARE))
 
 clean:
 	rm -rf $(BUILD) dist out $(SSP)
