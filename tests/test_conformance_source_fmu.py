@@ -34,7 +34,8 @@ def test_sources_hold_the_c_files_and_only_project_headers():
     assert all(n.startswith(OUR_FOLDERS) for n in code), code
     for required in ("fmu-src/fmi2/fmi2_layer.c", "fmu-src/fmi2/instance.h", "fmu-src/solver/cvode.c",
                      "fmu-src/drillstring/models/dlpm.c", "fmu-src/drillstring/registry.c",
-                     "fmu-src/drillstring/laws/friction.c",
+                     "fmu-src/drillstring/laws/karnopp_stribeck.c", "fmu-src/drillstring/bit/bit_end.c",
+                     "fmu-src/solver/integrator.c",
                      "generated/variables.c", "generated/variables.h"):
         assert required in names, required
     # no FMI, SUNDIALS or other third-party header is shipped

@@ -52,16 +52,17 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "drillstring/laws/friction.h"
+#include "drillstring/constants.h"
+#include "drillstring/laws/law.h"
 #include "fmi2/instance.h"
 #include "fmi2/serialize.h"
-#include "solver/solver.h"
+#include "solver/integrator.h"
 #include "drillstring/models/fe_element.h"
 #include "drillstring/models/string_section.h"
 #include "drillstring/models/fe_linalg.h"
 
-#define PI 3.141592653589793
-#define GRAVITY 9.81
+/* the thesis' g (the other models use standard gravity, constants.h) */
+#define FE_GRAVITY 9.81
 #define NE FE_ELEMENT_DOFS
 #define MAX_STABILIZERS 4
 
@@ -103,6 +104,7 @@ typedef struct {
     /* drive, bit and inputs */
     int torque_mode, coupling;
     double jb, cb, jd, cd;
+    const FrictionLawOps *friction_law;
     Friction friction;
     double kf, x0, peak_speed;
     int peak_known;
@@ -113,7 +115,7 @@ typedef struct {
     int bending_done;
     double bending[6];
     /* state */
-    Solver *solver;
+    Integrator loop;
     int ns;                      /* CVODE states: 2 na or 2 nm */
     double *y;                   /* at t_comm */
     double t_comm;
@@ -129,33 +131,19 @@ static int family_of(int local) { return local == FE_U ? FAMILY_AXIAL : local ==
 
 /* ---- bit laws ---------------------------------------------------------------------- */
 
-static double tanh_rational_f(const Friction *f, double w)
-{
-    return tanh(w) + f->alpha1 * w / (1.0 + f->alpha2 * w * w);
-}
-
-/* friction torque per newton of WOB at bit speed w >= 0 */
-static double law_per_wob(const Friction *f, double w)
-{
-    if (f->law == FrictionLaw_tanh_rational) return f->k * tanh_rational_f(f, w);
-    if (f->law == FrictionLaw_karnopp_stribeck)
-        return f->radius * (f->mu_coulomb + (f->mu_static - f->mu_coulomb) * exp(-f->decay * w)) * tanh(w / f->band);
-    return 0.0;
-}
-
 /* speed of the friction peak (0 if the law only rises): below it the bit is on
  * the sticking branch, where friction grows with speed, and counts as stuck */
-static double peak_speed(const Friction *f)
+static double peak_speed(const FrictionLawOps *law, const Friction *f)
 {
     double step = f->law == FrictionLaw_karnopp_stribeck ? f->band / 50 : 1e-3, limit = 2e5 * step, w = 0.0, lo, hi;
     int i;
     if (f->law == FrictionLaw_none) return 0.0;
-    while (w < limit && law_per_wob(f, w + step) > law_per_wob(f, w)) w += step;
+    while (w < limit && law->smooth_torque(f, 1.0, w + step, NULL) > law->smooth_torque(f, 1.0, w, NULL)) w += step;
     if (w >= limit) return 0.0;
     lo = fmax(0.0, w - step), hi = w + step;
     for (i = 0; i < 60; i++) { /* golden section on [lo, hi] */
         double a = hi - 0.618033988749895 * (hi - lo), b = lo + 0.618033988749895 * (hi - lo);
-        if (law_per_wob(f, a) > law_per_wob(f, b)) hi = b;
+        if (law->smooth_torque(f, 1.0, a, NULL) > law->smooth_torque(f, 1.0, b, NULL)) hi = b;
         else lo = a;
     }
     return 0.5 * (lo + hi);
@@ -167,25 +155,10 @@ static double wob_at(const Fe *m, double theta_bit)
     return m->wob_in;
 }
 
-/* friction torque on the bit and its slope d/dw */
+/* friction torque on the bit and its slope d/dw (karnopp_stribeck regularised) */
 static double bit_torque(const Fe *m, double wob, double w, double *slope)
 {
-    const Friction *f = &m->friction;
-    if (f->law == FrictionLaw_tanh_rational) {
-        double c = cosh(w), d = 1.0 + f->alpha2 * w * w;
-        if (slope) *slope = f->k * wob * (1.0 / (c * c) + f->alpha1 * (1.0 - f->alpha2 * w * w) / (d * d));
-        return f->k * wob * tanh_rational_f(f, w);
-    }
-    if (f->law == FrictionLaw_karnopp_stribeck) {
-        double e = exp(-f->decay * fabs(w)), mu = f->mu_coulomb + (f->mu_static - f->mu_coulomb) * e;
-        double th = tanh(w / f->band), ch = cosh(w / f->band);
-        if (slope)
-            *slope = f->radius * wob *
-                     (-f->decay * (f->mu_static - f->mu_coulomb) * e * (w >= 0 ? 1 : -1) * th + mu / (ch * ch * f->band));
-        return f->radius * wob * mu * th;
-    }
-    if (slope) *slope = 0.0;
-    return 0.0;
+    return m->friction_law->smooth_torque(&m->friction, wob, w, slope);
 }
 
 static int is_stuck(const Fe *m, double w) { return fabs(w) < m->peak_speed; }
@@ -745,13 +718,13 @@ static int build_mesh(Fe *m, Instance *inst)
         el->area = PI / 4.0 * (od * od - id * id);
         el->inertia = PI / 64.0 * (pow(od, 4) - pow(id, 4));
         el->polar = section_polar_moment(od, id);
-        m->weight += rho * GRAVITY * el->area * el->length;
+        m->weight += rho * FE_GRAVITY * el->area * el->length;
     }
     /* static axial force from the bit up: weight below minus the static WOB */
     m->neutral_height = -1.0;
     for (e = m->ne - 1; e >= 0; e--) {
         FeElement *el = &m->el[e];
-        double w = rho * GRAVITY * el->area * el->length;
+        double w = rho * FE_GRAVITY * el->area * el->length;
         el->tension_bottom = below - m->wob_static;
         el->tension_top = below + w - m->wob_static;
         if (m->neutral_height < 0 && el->tension_top >= 0)
@@ -945,18 +918,18 @@ static void read_inputs(Fe *m, const Instance *inst)
     m->drive_torque = V(inst, drive_torque);
     m->kf = V(inst, formation_stiffness);
     m->x0 = V(inst, depth_of_cut_amplitude);
-    friction_read(&m->friction, inst);
+    m->friction_law = friction_law_read(&m->friction, inst);
     if (!m->peak_known || before.law != m->friction.law || before.alpha1 != m->friction.alpha1 ||
         before.alpha2 != m->friction.alpha2 || before.band != m->friction.band || before.decay != m->friction.decay ||
         before.mu_static != m->friction.mu_static || before.mu_coulomb != m->friction.mu_coulomb)
-        m->peak_speed = peak_speed(&m->friction);
+        m->peak_speed = peak_speed(m->friction_law, &m->friction);
     m->peak_known = 1;
 }
 
 static int rhs_inputs_changed(const Fe *m, const Instance *inst)
 {
     Friction f;
-    friction_read(&f, inst);
+    friction_law_read(&f, inst);
     return m->wob_in != V(inst, wob_setpoint) || m->mud != V(inst, mud_torque) ||
            (m->torque_mode && m->drive_torque != V(inst, drive_torque)) || m->kf != V(inst, formation_stiffness) ||
            m->x0 != V(inst, depth_of_cut_amplitude) || memcmp(&f, &m->friction, sizeof f) != 0 ||
@@ -1017,26 +990,19 @@ static int initial_nodal_state(Fe *m, Instance *inst, double *x, double *v)
 
 /* ---- stepping ------------------------------------------------------------------------ */
 
-static int restart_at_comm_point(Fe *m) { return solver_reinit(m->solver, m->t_comm, m->y); }
+static int restart_at_comm_point(Fe *m) { return integrator_restart(&m->loop, m->t_comm, m->y); }
 
 static int fe_step(Instance *inst, void *model, double t_end)
 {
     Fe *m = (Fe *)model;
+    const double *y;
     if (inst->inputs_changed && rhs_inputs_changed(m, inst)) {
         read_inputs(m, inst);
         set_references(m, V(inst, drive_speed), V(inst, hook_speed));
         if (restart_at_comm_point(m)) return 1;
     }
-    while (solver_time(m->solver) < t_end) {
-        double t_reached;
-        int root;
-        if (solver_step(m->solver, t_end, &t_reached, m->yd, &root)) {
-            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fe: the integration failed at t = %.9g s",
-                         solver_time(m->solver));
-            return 1;
-        }
-    }
-    if (solver_state_at(m->solver, t_end, m->y)) return 1;
+    if (integrator_advance(&m->loop, t_end, t_end) || !(y = integrator_state_at(&m->loop, t_end))) return 1;
+    memcpy(m->y, y, sizeof(double) * (size_t)m->ns);
     m->theta_ref += m->omega_ref * (t_end - m->t_comm);
     m->hook_u += m->hook_v * (t_end - m->t_comm);
     m->t_comm = t_end;
@@ -1124,7 +1090,7 @@ static int fe_restore(Instance *inst, void *model, Reader *r)
     m->x0 = get_double(r);
     get_bytes(r, &m->friction, sizeof m->friction);
     if (r->failed) return 1;
-    m->peak_speed = peak_speed(&m->friction);
+    m->peak_speed = peak_speed(m->friction_law, &m->friction);
     return restart_at_comm_point(m);
 }
 
@@ -1139,7 +1105,7 @@ static int fe_validate(Instance *inst)
         bad |= instance_require(inst, V(inst, fe_collar_elements) >= 1,
                        "fe_collar_elements = %g: must be >= 1 when collar_length = %g m > 0",
                        V(inst, fe_collar_elements), V(inst, collar_length));
-    bad |= friction_validate(inst);
+    bad |= laws_validate(inst, "fe", 0);
     for (s = 0; s < MAX_STABILIZERS; s++) {
         double h = inst->values[VR_stabilizer_1_height + s];
         bad |= instance_require(inst, h < length, "stabilizer_%d_height = %g m: must be below the string length %g m", s + 1,
@@ -1158,7 +1124,7 @@ static int fe_validate(Instance *inst)
 static void fe_release(Fe *m)
 {
     int f;
-    solver_free(m->solver);
+    integrator_free(&m->loop);
     free(m->el), free(m->me), free(m->ke), free(m->free_of), free(m->local_of);
     free(m->M), free(m->K), free(m->G), free(m->Mlu);
     for (f = 0; f < FAMILIES; f++) free(m->phi[f]);
@@ -1261,9 +1227,12 @@ static int fe_build(Instance *inst, Fe *m, double wob_static, double omega_bendi
     config.lin_setup = lin_setup;
     config.lin_solve = lin_solve;
     config.user = m;
-    m->solver = solver_create(inst, &config, m->t_comm, m->y);
-    free(atol);
-    if (!m->solver) return 1;
+    {
+        static const IntegratorHooks no_events = {NULL, NULL, NULL, NULL, NULL};
+        int failed = integrator_init(&m->loop, inst, "fe", &config, m->t_comm, m->y, &no_events, m, 0.0);
+        free(atol);
+        if (failed) return 1;
+    }
     fill_outputs(m, inst, m->t_comm);
     return 0;
 }
@@ -1279,7 +1248,7 @@ static int fe_create(Instance *inst, void **model)
 static void fe_log_statistics(Instance *inst, void *model)
 {
     (void)inst;
-    solver_log_statistics(((Fe *)model)->solver, ((Fe *)model)->reduced ? "fe reduced order" : "fe");
+    integrator_log_statistics(&((Fe *)model)->loop, ((Fe *)model)->reduced ? "fe reduced order" : "fe");
 }
 
 const ModelOps FE_MODEL = {

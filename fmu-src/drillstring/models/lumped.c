@@ -1,13 +1,13 @@
 /* Lumped drillstring (model = lumped): a torsional chain of up to 8 discs and,
- * for the axial bit-rock laws, one axial bit mass.
+ * for the axial bit-rock laws, one axial bit mass (docs/theory/lumped.md).
  *
  * Torsion: discs 1..N (inertias lumped_inertia_i; the chain ends at the first
  * zero), springs lumped_stiffness_i and dampers lumped_damping_i between disc i
  * and i+1, dampers lumped_ground_damping_i to ground.  Disc 1 is the drive: in
  * speed mode its speed is drive_speed (its angle is exact for held inputs), in
  * torque mode drive_torque acts on it.  The bit is disc N.  The defaults are the
- * Navarro-Lopez 4-DOF system (physics.md); three discs with the first one
- * speed-driven are the torsion of the 3-DOF paper.
+ * Navarro-Lopez 4-DOF system; three discs with the first one speed-driven are the
+ * torsion of the 3-DOF paper.
  *
  * Axial (bit_rock_law formation_contact or rgd): the bit mass M hangs from the
  * hook through a spring k and damper c (axial_mass, axial_stiffness,
@@ -21,31 +21,21 @@
  * u = x - z, small where x and z grow without bound.  With imposed_wob the string
  * is axially rigid: the bit follows the hook and W = W0.
  *
- * CVODE (Adams) integrates the discs that move and the axial mass; root functions
- * locate the Karnopp stick/slip switches and the contact changes of the bit-rock
- * law, and the solver restarts there.  The depth of the bit by (largest) bit angle
- * is recorded on the wave_sample_time grid: rgd reads the depth one blade passage
- * back from it (a state-dependent delay), every law reports the advance over the
- * last revolution from it as depth_of_cut. */
+ * CVODE (Adams) integrates the discs that move and the axial mass; the bit end
+ * (bit/bit_end.h) gives the bit's torque, its roots and what happens at them, and
+ * the integration loop (solver/integrator.h) restarts the solver there. */
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "drillstring/laws/bit_rock.h"
-#include "drillstring/bit/bit_state.h"
-#include "drillstring/laws/friction.h"
+#include "drillstring/bit/bit_end.h"
+#include "drillstring/constants.h"
 #include "fmi2/instance.h"
 #include "fmi2/serialize.h"
-#include "solver/solver.h"
+#include "solver/integrator.h"
 
-#define PI 3.141592653589793
-#define GRAVITY 9.80665
 #define MAX_DISCS 8
 #define MAX_STATES (2 * MAX_DISCS + 2)
-/* the Karnopp pair, then the law's contact roots */
-#define MAX_ROOTS (2 + BIT_ROCK_MAX_ROOTS)
 
 typedef struct {
     Instance *inst;
@@ -58,88 +48,46 @@ typedef struct {
     int axial;                              /* the bit mass is integrated */
     int iu, iv;                             /* states u = x - z and v = x' */
     double M, ka, ca;
-    Friction friction;
-    BitRock rock;
-    int has_stick, nroots, kroot;           /* kroot: first contact root */
-    /* inputs held over the step; the top angle and the hook position are exact
-     * straight lines from the last change of their speed */
-    double w_drive, drive_torque, mud, hook_speed;
-    double t_top, theta_top0, t_hook, z_hook0;
+    BitEnd bit;
+    /* inputs held over the step (hook_speed: the bit end's); the top angle is an
+     * exact straight line from the last change of its speed */
+    double drive_speed, drive_torque, mud_torque;
+    double t_top, theta_top0;
     /* state */
-    Solver *solver;
+    Integrator loop;
     int nstates;
     double y[MAX_STATES];                   /* at the last communication point */
-    double y_solver[MAX_STATES];            /* where CVODE stands */
-    BitState bit;
-    int root_pending;
-    double t_root, y_root[MAX_STATES];
-    int root_info[MAX_ROOTS];
-    double t_comm;
-    DepthRecord depth;
-    double t0, dt;
-    /* the last dense-output evaluation (the history grid and the communication
-     * points often coincide) */
-    int dense_valid;
-    double dense_t, dense_y[MAX_STATES];
+    double t_comm, t0, dt;
 } Lumped;
 
 /* ---- kinematics ------------------------------------------------------------------- */
 
 static int bit(const Lumped *m) { return m->n - 1; }
 
-static double hook_depth(const Lumped *m, double t) { return m->z_hook0 + m->hook_speed * (t - m->t_hook); }
-
 static double disc_speed(const Lumped *m, const double *y, int i)
 {
-    return m->iw[i] < 0 ? m->w_drive : y[m->iw[i]];
+    return m->iw[i] < 0 ? m->drive_speed : y[m->iw[i]];
 }
 
 static double disc_angle(const Lumped *m, double t, const double *y, int i)
 {
-    return m->ith[i] < 0 ? m->theta_top0 + m->w_drive * (t - m->t_top) : y[m->ith[i]];
-}
-
-static double bit_depth(const Lumped *m, double t, const double *y)
-{
-    return hook_depth(m, t) + (m->axial ? y[m->iu] : 0.0);
-}
-
-static double bit_velocity(const Lumped *m, const double *y) { return m->axial ? y[m->iv] : m->hook_speed; }
-
-/* ---- bit-rock ----------------------------------------------------------------------- */
-
-static double engagement(Lumped *m, double t, const double *y)
-{
-    double phi = disc_angle(m, t, y, bit(m));
-    switch (m->rock.law) {
-    case BitRockLaw_formation_contact: return formation_penetration(&m->rock, y[m->iu], phi);
-    case BitRockLaw_rgd: return depth_record_cut(&m->depth, &m->rock, bit_depth(m, t, y), phi);
-    default: return 0.0;
-    }
-}
-
-/* what the law sees at (t, y) in the present modes, WOB included */
-static BitLoad bit_load(Lumped *m, double t, const double *y)
-{
-    BitLoad L;
-    L.e = m->axial ? engagement(m, t, y) : 0.0;
-    L.w = m->bit.mode == MODE_STICK ? 0.0 : disc_speed(m, y, bit(m));
-    L.v = bit_velocity(m, y);
-    bit_rock_load(&m->rock, m->bit.contact, &L);
-    return L;
+    return m->ith[i] < 0 ? m->theta_top0 + m->drive_speed * (t - m->t_top) : y[m->ith[i]];
 }
 
 /* the force the string presses the bit mass down with */
-static double string_force(const Lumped *m, const double *y)
+static double string_force(void *model, double t, const double *y)
 {
-    return m->rock.wob0 - m->ka * y[m->iu] + m->ca * (m->hook_speed - y[m->iv]);
+    const Lumped *m = (const Lumped *)model;
+    (void)t;
+    return m->bit.rock.wob0 - m->ka * y[m->iu] + m->ca * (m->bit.hook_speed - y[m->iv]);
 }
 
 /* torque applied to the bit by everything but the rock, at bit speed w */
-static double applied_torque(const Lumped *m, double t, const double *y, double w)
+static double applied_torque(void *model, double t, const double *y, double w)
 {
+    const Lumped *m = (const Lumped *)model;
     int b = bit(m);
-    double T = -m->cg[b] * w - m->mud;
+    double T = -m->cg[b] * w - m->mud_torque;
     if (b > 0)
         T += m->k[b - 1] * (disc_angle(m, t, y, b - 1) - disc_angle(m, t, y, b)) +
              m->c[b - 1] * (disc_speed(m, y, b - 1) - w);
@@ -148,21 +96,7 @@ static double applied_torque(const Lumped *m, double t, const double *y, double 
     return T;
 }
 
-static double static_torque(Lumped *m, const BitLoad *L)
-{
-    return bit_rock_static_torque(&m->rock, &m->friction, m->bit.contact, L);
-}
-
-/* torque on bit in the present mode */
-static double bit_torque(Lumped *m, double t, const double *y, const BitLoad *L)
-{
-    switch (m->bit.mode) {
-    case MODE_STICK: return applied_torque(m, t, y, 0.0);
-    case MODE_SLIP: return m->bit.dir * bit_rock_slip_torque(&m->rock, &m->friction, m->bit.contact, L, fabs(L->w));
-    case MODE_FREE: break;
-    }
-    return bit_rock_smooth_torque(&m->rock, &m->friction, L, L->w);
-}
+static const BitDrive CHAIN_DRIVE = {applied_torque, string_force};
 
 /* ---- equations ---------------------------------------------------------------------- */
 
@@ -183,8 +117,8 @@ static int rhs(double t, const double *y, double *ydot, void *user)
         tq[i + 1] += s;
     }
     if (m->torque_mode) tq[0] += m->drive_torque;
-    L = bit_load(m, t, y);
-    tq[b] -= m->mud + bit_torque(m, t, y, &L);
+    L = bit_end_load(&m->bit, t, y);
+    tq[b] -= m->mud_torque + bit_end_torque(&m->bit, t, y, &L);
     for (i = 0; i < m->n; i++) {
         if (m->iw[i] < 0) continue;
         ydot[m->iw[i]] = tq[i] / m->J[i];
@@ -195,149 +129,72 @@ static int rhs(double t, const double *y, double *ydot, void *user)
         ydot[m->ith[b]] = 0.0;
     }
     if (m->axial) {
-        ydot[m->iu] = y[m->iv] - m->hook_speed;
-        ydot[m->iv] = (string_force(m, y) - L.wob) / m->M;
+        ydot[m->iu] = y[m->iv] - m->bit.hook_speed;
+        ydot[m->iv] = (string_force(m, t, y) - L.wob) / m->M;
     }
     return 0;
 }
 
-/* Karnopp switches (as in the DLPM) and the contact changes of the law */
 static int roots(double t, const double *y, double *g, void *user)
 {
-    Lumped *m = (Lumped *)user;
-    BitLoad L = bit_load(m, t, y);
-    if (m->has_stick) {
-        if (m->bit.mode == MODE_STICK) {
-            double Tab = applied_torque(m, t, y, 0.0), Ts = static_torque(m, &L);
-            g[0] = Tab - Ts;
-            g[1] = -Tab - Ts;
-        } else {
-            g[0] = m->bit.dir * L.w - m->friction.band;
-            g[1] = m->bit.dir * L.w + m->friction.band;
-        }
-    }
-    if (m->nroots > m->kroot) bit_rock_roots(&m->rock, &L, g + m->kroot);
+    bit_end_roots(&((Lumped *)user)->bit, t, y, g);
     return 0;
 }
 
-static int set_root_directions(Lumped *m)
+/* ---- the integration loop's hooks --------------------------------------------------- */
+
+static int mode_settings(void *model)
 {
-    int dir[MAX_ROOTS] = {0};
-    if (m->nroots == 0) return 0;
-    if (m->has_stick) dir[0] = dir[1] = m->bit.mode == MODE_STICK ? 1 : -1;
-    bit_rock_root_directions(&m->rock, m->bit.contact, dir + m->kroot);
-    return solver_set_root_directions(m->solver, dir);
+    Lumped *m = (Lumped *)model;
+    int dir[BIT_END_MAX_ROOTS] = {0};
+    if (m->bit.nroots == 0) return 0;
+    bit_end_root_directions(&m->bit, dir);
+    return integrator_set_root_directions(&m->loop, dir);
 }
 
-/* ---- history of depth by angle ------------------------------------------------------ */
-
-/* CVODE's dense output, remembering the last evaluation until the solver moves */
-static int state_at(Lumped *m, double t, double *y)
-{
-    if (!(m->dense_valid && m->dense_t == t)) {
-        if (solver_state_at(m->solver, t, m->dense_y)) return 1;
-        m->dense_valid = 1;
-        m->dense_t = t;
-    }
-    memcpy(y, m->dense_y, sizeof m->dense_y);
-    return 0;
-}
-
-/* Record the grid times up to t_limit from CVODE's dense output (valid over the
- * solver's last step: called before every step that would move it on). */
+/* Record the depth on its grid up to t_limit from the dense output (valid over
+ * the solver's last step: called before every step that would move it on). */
 static int record_to(Lumped *m, double t_limit)
 {
-    double y[MAX_STATES];
     for (;;) {
-        double s = depth_record_next_time(&m->depth);
+        double s = depth_record_next_time(&m->bit.depth);
+        const double *y;
         if (s > t_limit) return 0;
-        if (state_at(m, s, y) || depth_record_push(&m->depth, disc_angle(m, s, y, bit(m)), bit_depth(m, s, y)))
+        if (!(y = integrator_state_at(&m->loop, s)) ||
+            depth_record_push(&m->bit.depth, disc_angle(m, s, y, bit(m)), bit_end_depth(&m->bit, s, y)))
             return 1;
     }
 }
 
-/* rgd: never let the solver run so far that the depth one blade passage behind the
- * bit lies beyond the record (the record trails the solver by about one step) */
-static int limit_step_for_delay(Lumped *m)
+static int record(void *model, double t_known, double t_end) { return record_to((Lumped *)model, fmin(t_known, t_end)); }
+
+static int handle_root(void *model, double t, double *y, const int *info)
 {
-    double ts = solver_time(m->solver), phi, w, room;
-    if (m->rock.law != BitRockLaw_rgd) return 0;
-    phi = disc_angle(m, ts, m->y_solver, bit(m));
-    w = fmax(fabs(disc_speed(m, m->y_solver, bit(m))), 1.0);
-    room = depth_record_room(&m->depth, &m->rock, phi);
-    return solver_set_stop_time(m->solver, ts + fmax(0.25 * room / w, 1e-6));
+    Lumped *m = (Lumped *)model;
+    bit_end_handle_root(&m->bit, t, y, info);
+    return integrator_restart(&m->loop, t, y);
 }
 
-/* ---- events ------------------------------------------------------------------------- */
-
-/* the static torque on the bit at rest at (t, y) */
-static double static_torque_at_rest(Lumped *m, double t, const double *y)
+static double stop_time(void *model, double ts, const double *y_solver)
 {
-    BitMode mode = m->bit.mode;
-    BitLoad L;
-    m->bit.mode = MODE_STICK; /* the bit at rest */
-    L = bit_load(m, t, y);
-    m->bit.mode = mode;
-    return static_torque(m, &L);
+    return bit_end_stop_time(&((Lumped *)model)->bit, ts, y_solver);
 }
 
-static void settle_at_rest(Lumped *m, double t, const double *y)
-{
-    bit_settle(&m->bit, applied_torque(m, t, y, 0.0), static_torque_at_rest(m, t, y));
-}
-
-static int handle_root(Lumped *m, double t, double *y, const int *info)
-{
-    BitState before = m->bit;
-    if (m->nroots > m->kroot) m->bit.contact = bit_rock_after_root(&m->rock, m->bit.contact, info + m->kroot);
-    if (m->has_stick && (info[0] || info[1])) {
-        y[m->iw[bit(m)]] = 0.0;
-        if (before.mode == MODE_STICK)
-            bit_break_away(&m->bit, applied_torque(m, t, y, 0.0));
-        else
-            settle_at_rest(m, t, y);
-    }
-    bit_log_changes(m->inst, t, &before, &m->bit, applied_torque(m, t, y, 0.0), static_torque_at_rest(m, t, y));
-    memcpy(m->y_solver, y, sizeof m->y_solver);
-    m->dense_valid = 0;
-    if (solver_reinit(m->solver, t, y)) return 1;
-    return set_root_directions(m);
-}
+static const IntegratorHooks CHAIN_HOOKS = {record, handle_root, mode_settings, stop_time, NULL};
 
 /* ---- stepping ----------------------------------------------------------------------- */
 
-static void read_tunables(Lumped *m, const Instance *inst)
+static int inputs_differ(const Lumped *m, const Instance *inst)
 {
-    friction_read(&m->friction, inst);
-    bit_rock_read(&m->rock, inst);
-}
-
-static int inputs_differ(Lumped *m, const Instance *inst)
-{
-    Friction f;
-    BitRock r;
-    friction_read(&f, inst);
-    bit_rock_read(&r, inst);
-    return (!m->torque_mode && m->w_drive != V(inst, drive_speed)) ||
-           (m->torque_mode && m->drive_torque != V(inst, drive_torque)) || m->mud != V(inst, mud_torque) ||
-           m->hook_speed != V(inst, hook_speed) || memcmp(&f, &m->friction, sizeof f) != 0 ||
-           memcmp(&r, &m->rock, sizeof r) != 0;
+    return (!m->torque_mode && m->drive_speed != V(inst, drive_speed)) ||
+           (m->torque_mode && m->drive_torque != V(inst, drive_torque)) || m->mud_torque != V(inst, mud_torque) ||
+           m->bit.hook_speed != V(inst, hook_speed) || bit_end_laws_differ(&m->bit, inst);
 }
 
 static int restart_at_comm_point(Lumped *m)
 {
-    double t = m->t_comm;
-    m->root_pending = 0;
-    if (m->axial) {
-        BitLoad L = bit_load(m, t, m->y);
-        Contact c = bit_rock_contact_of(&m->rock, &L, string_force(m, m->y));
-        if (L.e != 0) m->bit.contact = c;
-    }
-    if (m->bit.mode == MODE_STICK) settle_at_rest(m, t, m->y);
-    memcpy(m->y_solver, m->y, sizeof m->y_solver);
-    m->dense_valid = 0;
-    if (solver_reinit(m->solver, t, m->y)) return 1;
-    return set_root_directions(m);
+    bit_end_restart(&m->bit, m->t_comm, m->y);
+    return integrator_restart(&m->loop, m->t_comm, m->y);
 }
 
 /* new held inputs from t_comm on: the lines of the top angle and hook position
@@ -345,74 +202,41 @@ static int restart_at_comm_point(Lumped *m)
 static void take_inputs(Lumped *m, const Instance *inst)
 {
     double t = m->t_comm;
-    m->theta_top0 = m->theta_top0 + m->w_drive * (t - m->t_top);
+    m->theta_top0 = m->theta_top0 + m->drive_speed * (t - m->t_top);
     m->t_top = t;
-    m->z_hook0 = hook_depth(m, t);
-    m->t_hook = t;
-    if (!m->torque_mode) m->w_drive = V(inst, drive_speed);
+    bit_end_rebase_hook(&m->bit, t, V(inst, hook_speed));
+    if (!m->torque_mode) m->drive_speed = V(inst, drive_speed);
     m->drive_torque = V(inst, drive_torque);
-    m->mud = V(inst, mud_torque);
-    m->hook_speed = V(inst, hook_speed);
-    read_tunables(m, inst);
+    m->mud_torque = V(inst, mud_torque);
+    bit_end_read_laws(&m->bit, inst);
 }
 
 static void fill_outputs(Lumped *m, Instance *inst, double t)
 {
     const double *y = m->y;
-    int b = bit(m);
-    BitLoad L = bit_load(m, t, y);
-    double depth = bit_depth(m, t, y), phi = disc_angle(m, t, y, b);
-    V(inst, bit_speed) = m->bit.mode == MODE_STICK ? 0.0 : disc_speed(m, y, b);
-    V(inst, bit_angle) = phi;
     V(inst, surface_speed) = disc_speed(m, y, 0);
     V(inst, surface_torque) = m->n > 1 ? m->k[0] * (disc_angle(m, t, y, 0) - disc_angle(m, t, y, 1)) +
                                              m->c[0] * (disc_speed(m, y, 0) - disc_speed(m, y, 1))
                                        : m->drive_torque;
-    V(inst, twist) = disc_angle(m, t, y, 0) - phi;
-    V(inst, tob) = bit_torque(m, t, y, &L);
-    V(inst, rop) = bit_velocity(m, y);
-    V(inst, hook_load) = m->M * GRAVITY - (m->axial ? string_force(m, y) : m->rock.wob0);
-    bit_outputs(inst, &m->bit, &m->depth, &m->rock, m->axial, &L, depth, phi);
+    V(inst, twist) = disc_angle(m, t, y, 0) - y[m->ith[bit(m)]];
+    V(inst, hook_load) = m->M * GRAVITY - (m->axial ? string_force(m, t, y) : m->bit.rock.wob0);
+    bit_end_outputs(&m->bit, t, y);
 }
 
 static int lumped_step(Instance *inst, void *model, double t_end)
 {
     Lumped *m = (Lumped *)model;
-    double y[MAX_STATES];
+    const double *y;
     if (inst->inputs_changed && inputs_differ(m, inst)) {
         /* what the solver computed past t_comm assumed the old inputs */
         if (record_to(m, m->t_comm)) return 1;
         take_inputs(m, inst);
         if (restart_at_comm_point(m)) return 1;
-    } else if (record_to(m, fmin(solver_time(m->solver), t_end))) {
+    } else if (record_to(m, fmin(integrator_known_time(&m->loop), t_end))) {
         return 1;
     }
-    for (;;) {
-        double t_reached;
-        int root;
-        if (m->root_pending) {
-            if (m->t_root > t_end) break;
-            m->root_pending = 0;
-            if (record_to(m, m->t_root) || handle_root(m, m->t_root, m->y_root, m->root_info)) return 1;
-        }
-        if (solver_time(m->solver) >= t_end) break;
-        if (limit_step_for_delay(m)) return 1;
-        if (solver_step(m->solver, t_end, &t_reached, y, &root)) {
-            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "lumped: the integration failed at t = %.9g s",
-                         solver_time(m->solver));
-            return 1;
-        }
-        memcpy(m->y_solver, y, sizeof y);
-        m->dense_valid = 0;
-        if (record_to(m, fmin(t_reached, t_end))) return 1;
-        if (root) {
-            m->root_pending = 1;
-            m->t_root = t_reached;
-            memcpy(m->y_root, y, sizeof y);
-            if (solver_root_info(m->solver, m->root_info)) return 1;
-        }
-    }
-    if (state_at(m, t_end, m->y)) return 1;
+    if (integrator_advance(&m->loop, t_end, t_end) || !(y = integrator_state_at(&m->loop, t_end))) return 1;
+    memcpy(m->y, y, sizeof(double) * (size_t)m->nstates);
     m->t_comm = t_end;
     fill_outputs(m, inst, t_end);
     return 0;
@@ -449,7 +273,7 @@ static int lumped_lazy_output(Instance *inst, void *model, unsigned int vr, doub
 
 /* ---- FMU state ---------------------------------------------------------------------- */
 
-#define LUMPED_STATE_VERSION 1L
+#define LUMPED_STATE_VERSION 2L
 
 static int lumped_save(Instance *inst, void *model, Writer *w)
 {
@@ -457,22 +281,16 @@ static int lumped_save(Instance *inst, void *model, Writer *w)
     (void)inst;
     /* record what the solver holds up to the communication point and restart
      * there, as a restored copy will */
-    if (record_to(m, fmin(solver_time(m->solver), m->t_comm)) || restart_at_comm_point(m)) return 1;
+    if (record_to(m, fmin(integrator_known_time(&m->loop), m->t_comm)) || restart_at_comm_point(m)) return 1;
     put_int(w, LUMPED_STATE_VERSION);
     put_double(w, m->t_comm);
     put_doubles(w, m->y, MAX_STATES);
-    bit_state_save(&m->bit, w);
-    put_double(w, m->w_drive);
+    put_double(w, m->drive_speed);
     put_double(w, m->drive_torque);
-    put_double(w, m->mud);
-    put_double(w, m->hook_speed);
+    put_double(w, m->mud_torque);
     put_double(w, m->t_top);
     put_double(w, m->theta_top0);
-    put_double(w, m->t_hook);
-    put_double(w, m->z_hook0);
-    put_bytes(w, &m->friction, sizeof m->friction);
-    put_bytes(w, &m->rock, sizeof m->rock);
-    depth_record_save(&m->depth, w);
+    bit_end_save(&m->bit, w);
     return w->failed;
 }
 
@@ -485,18 +303,12 @@ static int lumped_restore(Instance *inst, void *model, Reader *r)
     }
     m->t_comm = get_double(r);
     get_doubles(r, m->y, MAX_STATES);
-    bit_state_restore(&m->bit, r);
-    m->w_drive = get_double(r);
+    m->drive_speed = get_double(r);
     m->drive_torque = get_double(r);
-    m->mud = get_double(r);
-    m->hook_speed = get_double(r);
+    m->mud_torque = get_double(r);
     m->t_top = get_double(r);
     m->theta_top0 = get_double(r);
-    m->t_hook = get_double(r);
-    m->z_hook0 = get_double(r);
-    get_bytes(r, &m->friction, sizeof m->friction);
-    get_bytes(r, &m->rock, sizeof m->rock);
-    if (depth_record_restore(&m->depth, r)) return 1;
+    if (bit_end_restore(&m->bit, r)) return 1;
     return restart_at_comm_point(m);
 }
 
@@ -521,8 +333,7 @@ static int lumped_validate(Instance *inst)
         bad |= instance_require(inst, inst->values[VR_lumped_stiffness_1 + i] > 0,
                        "lumped_stiffness_%d = %g N.m/rad: must be > 0 between discs %d and %d of the chain", i + 1,
                        inst->values[VR_lumped_stiffness_1 + i], i + 1, i + 2);
-    bad |= friction_validate(inst); /* and bit_rock_validate: bit_radius for rgd */
-    bad |= bit_rock_validate(inst);
+    bad |= laws_validate(inst, "lumped", 1);
     return bad;
 }
 
@@ -592,60 +403,33 @@ static void lumped_free(void *model)
 {
     Lumped *m = (Lumped *)model;
     if (!m) return;
-    solver_free(m->solver);
-    depth_record_free(&m->depth);
+    integrator_free(&m->loop);
+    bit_end_free(&m->bit);
     free(m);
-}
-
-/* torque the bit takes while drilling steadily at omega */
-static double steady_bit_torque(Lumped *m, double omega, const BitLoad *L)
-{
-    if (bit_rock_has_stick(&m->rock, &m->friction))
-        return (omega >= 0 ? 1 : -1) * bit_rock_slip_torque(&m->rock, &m->friction, m->bit.contact, L, fabs(omega));
-    return bit_rock_smooth_torque(&m->rock, &m->friction, L, omega);
 }
 
 /* initial_state = steady: everything turns at omega, the springs carry the
  * steady torques, the bit drills at the steady rate (rgd) or sits at the rock
  * frame (formation_contact); the recorded surface is the steady helix. */
-static int steady_start(Lumped *m, Instance *inst, double omega)
+static int steady_start(Lumped *m, double omega)
 {
     int i, b = bit(m);
-    double e = 0.0, wob = m->rock.wob0, v_bit = m->hook_speed, u = 0.0, torque, angle = 0.0;
-    double span = m->depth.surface.span, dphi;
+    double u = 0.0, torque, angle = 0.0, span = m->bit.depth.surface.span;
     BitLoad L;
+    L.e = 0.0, L.w = omega, L.v = m->bit.hook_speed, L.wob = m->bit.rock.wob0;
     m->bit.dir = omega >= 0 ? 1 : -1;
-    if (m->rock.law == BitRockLaw_formation_contact) {
-        e = m->rock.wob0 / m->rock.kf;
-        L.e = e, L.w = omega, L.v = v_bit;
-        m->bit.contact = bit_rock_contact_of(&m->rock, &L, m->rock.wob0);
-    } else if (m->rock.law == BitRockLaw_rgd && omega > 0) {
-        const BitRock *r = &m->rock;
-        double full = r->sigma * r->a * r->wear, cut = r->zeta * r->eps * r->a;
-        if (m->ka > 0) {
-            e = rgd_steady_depth(omega, m->hook_speed);
-        } else {
-            /* the hook holds a load: the depth of cut whose WOB carries W0 + c (V - v) */
-            double load = r->wob0 + m->ca * m->hook_speed, slope = cut + m->ca * omega / (2 * PI);
-            e = load >= full + slope * r->d_contact ? (load - full) / slope : load / (slope + full / r->d_contact);
-            v_bit = omega * e / (2 * PI);
-        }
-        L.e = e, L.w = omega, L.v = v_bit;
-        m->bit.contact = bit_rock_contact_of(r, &L, r->wob0);
-        wob = rgd_wob(r, m->bit.contact, e, rgd_cutting_factor(r, m->bit.contact, omega, v_bit));
-        if (m->ka > 0) u = (r->wob0 + m->ca * (m->hook_speed - v_bit) - wob) / m->ka;
-    }
-    if (bit_rock_has_stick(&m->rock, &m->friction) && fabs(omega) < m->friction.band) {
+    if (bit_end_steady(&m->bit, omega, !(m->ka > 0), m->ca, &L) && m->ka > 0)
+        u = (m->bit.rock.wob0 + m->ca * (m->bit.hook_speed - L.v) - L.wob) / m->ka;
+    if (m->bit.has_stick && fabs(omega) < m->bit.friction.band) {
         omega = 0.0;
         m->bit.mode = MODE_STICK;
         torque = 0.0;
     } else {
-        m->bit.mode = bit_rock_has_stick(&m->rock, &m->friction) ? MODE_SLIP : MODE_FREE;
-        L.e = e, L.w = omega, L.v = v_bit, L.wob = wob;
-        torque = steady_bit_torque(m, omega, &L);
+        m->bit.mode = m->bit.has_stick ? MODE_SLIP : MODE_FREE;
+        torque = bit_end_steady_torque(&m->bit, &L, omega);
     }
     /* spring i carries the bit torque, the mud torque and the ground damping below it */
-    torque += m->mud + m->cg[b] * omega;
+    torque += m->mud_torque + m->cg[b] * omega;
     for (i = b - 1; i >= 0; i--) {
         angle += torque / m->k[i];
         if (m->ith[i] >= 0) m->y[m->ith[i]] = angle;
@@ -654,25 +438,23 @@ static int steady_start(Lumped *m, Instance *inst, double omega)
     }
     for (i = 0; i < m->n; i++)
         if (m->iw[i] >= 0) m->y[m->iw[i]] = omega;
-    if (!m->torque_mode) m->w_drive = omega;
+    if (!m->torque_mode) m->drive_speed = omega;
     if (m->axial) {
         m->y[m->iu] = u;
-        m->y[m->iv] = v_bit;
+        m->y[m->iv] = L.v;
     }
     /* the surface cut so far: the steady helix depth(phi) = x0 + v phi / omega */
     if (omega > 0) {
-        double x0 = hook_depth(m, m->t0) + u;
+        double x0 = bit_end_hook_depth(&m->bit, m->t0) + u, dphi = omega * m->dt;
         long j, count = (long)ceil((span + 1.0) / (omega * m->dt)) + 4;
-        dphi = omega * m->dt;
         for (j = -count; j <= 0; j++) {
             double phi = (double)j * dphi;
-            if (depth_record_seed(&m->depth, m->t0 + (double)j * m->dt, phi, x0 + v_bit * (double)j * m->dt)) return 1;
+            if (depth_record_seed(&m->bit.depth, m->t0 + (double)j * m->dt, phi, x0 + L.v * (double)j * m->dt))
+                return 1;
         }
-    } else {
-        if (depth_record_seed(&m->depth, m->t0, 0.0, hook_depth(m, m->t0) + u)) return 1;
+        return 0;
     }
-    (void)inst;
-    return 0;
+    return depth_record_seed(&m->bit.depth, m->t0, 0.0, bit_end_hook_depth(&m->bit, m->t0) + u);
 }
 
 static int lumped_create(Instance *inst, void **model)
@@ -680,7 +462,7 @@ static int lumped_create(Instance *inst, void **model)
     Lumped *m = (Lumped *)calloc(1, sizeof *m);
     double atol[MAX_STATES], t0 = inst->time, rtol;
     SolverConfig config = {0}; /* fields added later stay zero (their defaults) */
-    int i, s = 0;
+    int i, s = 0, steady = V(inst, initial_state) == InitialState_steady;
     if (!m) return 1;
     *model = m;
     m->inst = inst;
@@ -694,22 +476,16 @@ static int lumped_create(Instance *inst, void **model)
         }
     }
     m->torque_mode = V(inst, drive_mode) == DriveMode_torque;
-    read_tunables(m, inst);
-    m->axial = bit_rock_axial(&m->rock);
     m->M = V(inst, axial_mass);
     m->ka = V(inst, axial_stiffness);
     m->ca = V(inst, axial_damping);
     m->drive_torque = V(inst, drive_torque);
-    m->mud = V(inst, mud_torque);
-    m->hook_speed = V(inst, hook_speed);
-    m->w_drive = m->torque_mode ? 0.0 : V(inst, drive_speed);
-    m->t_top = m->t_hook = m->t_comm = m->t0 = t0;
+    m->mud_torque = V(inst, mud_torque);
+    m->drive_speed = m->torque_mode ? 0.0 : V(inst, drive_speed);
+    m->t_top = m->t_comm = m->t0 = t0;
     m->dt = V(inst, wave_sample_time);
-    m->has_stick = bit_rock_has_stick(&m->rock, &m->friction);
-    m->kroot = m->has_stick ? 2 : 0;
-    m->nroots = m->kroot + bit_rock_nroots(&m->rock);
-    m->bit.contact = m->axial ? CONTACT_OFF : CONTACT_FULL;
-    m->bit.mode = MODE_FREE;
+    if (bit_end_init(&m->bit, inst, &CHAIN_DRIVE, m, t0, m->dt)) return 1;
+    m->axial = m->bit.axial;
 
     /* state layout: speeds, then angles of the discs that move, then u, v */
     for (i = 0; i < m->n; i++) m->iw[i] = m->ith[i] = -1;
@@ -721,39 +497,26 @@ static int lumped_create(Instance *inst, void **model)
         m->iv = s++;
     }
     m->nstates = s;
+    bit_end_set_indices(&m->bit, m->iw[bit(m)], m->ith[bit(m)], m->iu, m->iv);
 
-    if (depth_record_init(&m->depth, t0, m->dt)) return 1;
-    if (V(inst, initial_state) == InitialState_steady) {
-        if (steady_start(m, inst, V(inst, drive_speed))) return 1;
-    } else {
-        if (depth_record_seed(&m->depth, t0, 0.0, 0.0)) return 1;
-        if (m->axial) {
-            BitLoad L0;
-            L0.e = engagement(m, t0, m->y), L0.w = 0.0, L0.v = 0.0;
-            m->bit.contact = bit_rock_contact_of(&m->rock, &L0, m->rock.wob0);
-        }
-    }
-    if (m->has_stick && m->bit.mode == MODE_FREE) settle_at_rest(m, t0, m->y);
-    memcpy(m->y_solver, m->y, sizeof m->y_solver);
+    if (steady ? steady_start(m, V(inst, drive_speed)) : depth_record_seed(&m->bit.depth, t0, 0.0, 0.0)) return 1;
+    bit_end_start(&m->bit, t0, m->y, !steady);
 
     rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
     for (i = 0; i < MAX_STATES; i++) atol[i] = 1e-3 * rtol;
     if (m->axial) atol[m->iu] = atol[m->iv] = 1e-4 * rtol; /* m, m/s: 0.1 nm at rtol 1e-6 */
     config.n = m->nstates;
-    config.nroots = m->nroots;
+    config.nroots = m->bit.nroots;
     config.method = SOLVER_ADAMS;
-    config.upper_bandwidth = config.lower_bandwidth = 0;
     config.rtol = rtol;
     config.atol = atol;
-    config.max_step = 0.0;
     config.max_order = 5; /* as the DLPM: cheaper steps, a larger stability region */
     /* long steps (torsion only) serve many communication points and samples each */
     config.cache_dense = 1;
     config.rhs = rhs;
     config.roots = roots;
     config.user = m;
-    m->solver = solver_create(inst, &config, t0, m->y);
-    if (!m->solver || set_root_directions(m)) return 1;
+    if (integrator_init(&m->loop, inst, "lumped", &config, t0, m->y, &CHAIN_HOOKS, m, 0.0)) return 1;
     compute_frequencies(m, inst);
     fill_outputs(m, inst, t0);
     return 0;
@@ -762,8 +525,9 @@ static int lumped_create(Instance *inst, void **model)
 static void lumped_log_statistics(Instance *inst, void *model)
 {
     Lumped *m = (Lumped *)model;
-    solver_log_statistics(m->solver, "lumped");
-    depth_record_log_statistics(inst, &m->depth, "lumped");
+    (void)inst;
+    integrator_log_statistics(&m->loop, "lumped");
+    bit_end_log_statistics(&m->bit, "lumped");
 }
 
 const ModelOps LUMPED_MODEL = {

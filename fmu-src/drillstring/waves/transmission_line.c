@@ -1,0 +1,118 @@
+/* The DLPM's transmission line (transmission_line.h). */
+#include <math.h>
+
+#include "drillstring/waves/line_modes.h"
+#include "drillstring/waves/transmission_line.h"
+
+double line_shortest_delay(double tau_p, double tau_c)
+{
+    return tau_c > 0 ? fmin(2 * tau_c, fmin(2 * tau_p, tau_p + tau_c)) : tau_p;
+}
+
+void line_setup(Line *l, double Zp, double Zc, double tau_p, double tau_c, int has_collar)
+{
+    l->has_collar = has_collar;
+    l->Zp = Zp;
+    l->tau_p = tau_p;
+    l->Zb = Zp;
+    if (has_collar) {
+        l->Zc = Zc;
+        l->tau_c = tau_c;
+        l->Zb = Zc;
+        l->Rp = (Zp - Zc) / (Zp + Zc);
+        l->Tcp = 2 * Zc / (Zp + Zc);
+        l->Tpc = 2 * Zp / (Zp + Zc);
+        l->Rc = (Zc - Zp) / (Zp + Zc);
+    }
+    l->delay_min = line_shortest_delay(tau_p, has_collar ? tau_c : 0.0);
+}
+
+int line_init_waves(Line *l, double t0, double dt, double a0, double b0)
+{
+    double keep = 2 * (l->tau_p + l->tau_c) + 8 * dt;
+    return wave_init(&l->A, t0, dt, keep, a0) || wave_init(&l->B, t0, dt, keep, b0);
+}
+
+void line_free(Line *l)
+{
+    wave_free(&l->A);
+    wave_free(&l->B);
+}
+
+double line_wave_in_bit(Line *l, double t)
+{
+    if (!l->has_collar) return wave_at(&l->A, t - l->tau_p);
+    return l->Tpc * wave_at(&l->A, t - l->tau_p - l->tau_c) + l->Rc * wave_at(&l->B, t - 2 * l->tau_c);
+}
+
+double line_wave_in_top(Line *l, double t)
+{
+    if (!l->has_collar) return wave_at(&l->B, t - l->tau_p);
+    return l->Rp * wave_at(&l->A, t - 2 * l->tau_p) + l->Tcp * wave_at(&l->B, t - l->tau_p - l->tau_c);
+}
+
+void line_natural_frequencies(const Line *l, double end_mass, double *omega, int n)
+{
+    LineSection sections[2];
+    sections[0].delay = l->tau_p, sections[0].impedance = l->Zp;
+    sections[1].delay = l->tau_c, sections[1].impedance = l->Zc;
+    line_frequencies(sections, l->has_collar ? 2 : 1, end_mass, omega, n);
+}
+
+/* the waves leaving the ends up to now */
+typedef struct {
+    Line *l;
+    double t, a_now, b_now;
+} Edges;
+
+/* a recorded wave at s, carried on linearly from its last sample to its value now */
+static double wave_until_now(WaveHistory *w, double s, double now, double t)
+{
+    double last = wave_last_time(w), v_last;
+    if (s <= last) return wave_at(w, s);
+    v_last = wave_at(w, last);
+    return v_last + (now - v_last) * (s - last) / (t - last);
+}
+
+static double edge_A(const Edges *e, double s) { return wave_until_now(&e->l->A, s, e->a_now, e->t); }
+
+static double edge_B(const Edges *e, double s) { return wave_until_now(&e->l->B, s, e->b_now, e->t); }
+
+static double pipe_up(const Edges *e, double s)
+{
+    const Line *l = e->l;
+    if (!l->has_collar) return edge_B(e, s);
+    return l->Rp * edge_A(e, s - l->tau_p) + l->Tcp * edge_B(e, s - l->tau_c);
+}
+
+static double collar_down(const Edges *e, double s)
+{
+    const Line *l = e->l;
+    return l->Tpc * edge_A(e, s - l->tau_p) + l->Rc * edge_B(e, s - l->tau_c);
+}
+
+static double integral_of_squares(const Edges *e, double dt, double t0, double t1,
+                                  double (*f)(const Edges *, double))
+{
+    int n = (int)ceil((t1 - t0) / dt), i;
+    double h, sum;
+    if (n < 2) n = 2;
+    h = (t1 - t0) / n;
+    sum = 0.5 * (pow(f(e, t0), 2) + pow(f(e, t1), 2));
+    for (i = 1; i < n; i++) sum += pow(f(e, t0 + i * h), 2);
+    return sum * h;
+}
+
+/* rho J (a^2 + b^2) per metre, one metre of line = 1/c seconds of wave */
+double line_energy(Line *l, double t, double dt, double a_now, double b_now)
+{
+    Edges e;
+    double energy;
+    e.l = l, e.t = t, e.a_now = a_now, e.b_now = b_now;
+    energy = l->Zp * (integral_of_squares(&e, dt, t - l->tau_p, t, edge_A) +
+                      integral_of_squares(&e, dt, t - l->tau_p, t, pipe_up));
+    if (l->has_collar)
+        energy += l->Zc * (integral_of_squares(&e, dt, t - l->tau_c, t, collar_down) +
+                           integral_of_squares(&e, dt, t - l->tau_c, t, edge_B));
+    return energy;
+}
