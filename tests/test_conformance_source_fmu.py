@@ -32,7 +32,9 @@ def test_sources_hold_the_c_files_and_only_project_headers():
     assert {"buildDescription.xml", "CMakeLists.txt"} <= set(names)
     code = [n for n in names if n.endswith((".c", ".h"))]
     assert all(n.startswith(OUR_FOLDERS) for n in code), code
-    for required in ("fmu-src/fmi2/fmi2_layer.c", "fmu-src/fmi2/instance.h", "fmu-src/solver/cvode.c",
+    for required in ("fmu-src/fmi2/entry_points.c", "fmu-src/fmi2/instance.c", "fmu-src/fmi2/start_values.c",
+                     "fmu-src/fmi2/fmu_state.c", "fmu-src/fmi2/instance.h", "fmu-src/fmi2/internal.h",
+                     "fmu-src/solver/cvode.c",
                      "fmu-src/drillstring/models/dlpm.c", "fmu-src/drillstring/registry.c",
                      "fmu-src/drillstring/laws/friction.c",
                      "generated/variables.c", "generated/variables.h"):

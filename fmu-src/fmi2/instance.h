@@ -1,6 +1,6 @@
 /* The one struct that owns an FMU instance, and the interface every model implements.
  *
- * The FMI layer (fmi2_layer.c) knows nothing about drillstrings: it stores variable
+ * The FMI layer (the .c files here) knows nothing about drillstrings: it stores variable
  * values in Instance.values (indexed by value reference), enforces the call sequence
  * and hands the physics to the ModelOps of the selected model. */
 #ifndef INSTANCE_H

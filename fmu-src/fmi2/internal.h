@@ -1,0 +1,66 @@
+/* What the files of the generic FMI 2.0 layer share and models do not see: the
+ * call-sequence masks, the log categories and the helpers of instance.c and
+ * start_values.c.  Models include instance.h only. */
+#ifndef FMI2_INTERNAL_H
+#define FMI2_INTERNAL_H
+
+#include "fmi2/instance.h"
+
+/* The call-sequence masks, from the co-simulation state table of FMI 2.0.4
+ * (section 4.2.4).  StepInProgress and StepCanceled are never entered (steps are
+ * synchronous), StepFailed never (fmi2DoStep returns fmi2OK or fmi2Error, never
+ * fmi2Discard) and Fatal never (instances share nothing), so they have no bits. */
+#define ALL_STATES                                                                          \
+    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | \
+     STATE_TERMINATED | STATE_ERROR)
+#define MASK_fmi2SetDebugLogging ALL_STATES
+#define MASK_fmi2SetupExperiment STATE_INSTANTIATED
+#define MASK_fmi2EnterInitializationMode STATE_INSTANTIATED
+#define MASK_fmi2ExitInitializationMode STATE_INITIALIZATION
+#define MASK_fmi2Terminate (STATE_STEP_COMPLETE | STATE_STEP_FAILED)
+#define MASK_fmi2Reset ALL_STATES
+#define MASK_GET (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
+#define MASK_SET (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE)
+#define MASK_FMU_STATE ALL_STATES
+#define MASK_fmi2GetDirectionalDerivative MASK_GET
+#define MASK_fmi2SetRealInputDerivatives MASK_SET
+#define MASK_fmi2GetRealOutputDerivatives (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED | STATE_ERROR)
+#define MASK_fmi2DoStep STATE_STEP_COMPLETE
+#define MASK_fmi2CancelStep 0u /* StepInProgress only */
+#define MASK_STATUS (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED)
+
+#define ALL_CATEGORIES ((unsigned int)LOG_CALLS * 2u - 1u)
+/* fmi2Instantiate(loggingOn = fmi2True) enables these: logCalls (a message per
+ * call, so per step) only when asked for by fmi2SetDebugLogging */
+#define DEFAULT_CATEGORIES (ALL_CATEGORIES & ~(unsigned int)LOG_CALLS)
+
+/* logCalls: every entry point says what it was called with */
+#define LOG_CALL(inst, ...) instance_log(inst, fmi2OK, LOG_CALLS, __VA_ARGS__)
+
+/* ---- instance.c ------------------------------------------------------------------- */
+
+const char *state_name(FmiState s);
+/* The LogCategory of a category name as a bit, 0 for a name this FMU does not know */
+unsigned int category_bit(const char *name);
+/* The call-sequence check: every entry point names itself and its allowed states.
+ * Returns 1 (having logged why, unless inst is NULL) when the call is illegal. */
+int bad_state(Instance *inst, const char *fn, unsigned int mask);
+/* x for variable v against the table's min, max and enumeration items; logs and
+ * returns 1 when outside */
+int check_range(Instance *inst, const VariableInfo *v, double x, const char *fn);
+/* Build the model from the current parameters (range checks, validate, create);
+ * logs and returns 1 on failure. */
+int build_model(Instance *inst, const char *fn);
+void free_model(Instance *inst);
+
+/* ---- start_values.c --------------------------------------------------------------- */
+
+/* fmuResourceLocation as a malloc'ed local path, or NULL */
+char *resource_path(const char *uri);
+/* Instance.starts from the variable table, then resources/start_values.csv;
+ * logs and returns 1 when the file has a bad line. */
+int load_start_values(Instance *inst);
+/* Instance.values = Instance.starts */
+void set_start_values(Instance *inst);
+
+#endif
