@@ -11,10 +11,16 @@ enumerations in ``types.csv``.  This script writes
 
 so the XML and the C code cannot disagree.
 
+The column ``used_by`` of the tables (which models and settings read or
+compute a variable) is documentation only: it is checked and goes into
+docs/interface.md, not into the XML, the C code or the GUID.
+
 Usage: generate.py [--fmu NAME] OUTDIR
+       generate.py --docs OUT.md
 
 NAME is an FMU of this project listed in FMUS (default Drillstring); its tables
-are in modelDescription/<name in lower case>/.
+are in modelDescription/<name in lower case>/.  --docs writes the variable
+reference of all FMUs (docs/interface.md) instead.
 """
 
 import csv
@@ -67,6 +73,25 @@ LOG_CATEGORIES = [
 TYPE_CODES = {"Real": 0, "Integer": 1, "Boolean": 2, "Enumeration": 3}
 CAUSALITIES = ["parameter", "calculatedParameter", "input", "output", "local", "independent"]
 VARIABILITIES = ["constant", "fixed", "tunable", "discrete", "continuous"]
+
+
+DOC_COLUMN = "used_by"  # the last column of variables/*.csv: documentation only
+
+
+def table_bytes(path):
+    """The bytes of a variable table without its used_by column: what the GUID hashes,
+    so that documenting a variable does not change the interface's identity."""
+    lines = path.read_bytes().splitlines(keepends=True)
+    if not lines or not lines[0].rstrip(b"\r\n").endswith(b"," + DOC_COLUMN.encode()):
+        return path.read_bytes()
+    out = []
+    for line in lines:
+        end = line[len(line.rstrip(b"\r\n")):]
+        field_start = line.rstrip(b"\r\n").rfind(b",")
+        if b'"' in line[field_start:]:
+            sys.exit(f"generate.py: {path.name}: the {DOC_COLUMN} column takes no quotes or commas")
+        out.append(line[:field_start] + end)
+    return b"".join(out)
 
 
 def read_table(folder):
@@ -315,32 +340,54 @@ def source(rows, types):
     return "\n".join(out) + "\n"
 
 
-def main():
-    args = sys.argv[1:]
-    name = "Drillstring"
-    if len(args) == 3 and args[0] == "--fmu":
-        name, args = args[1], args[2:]
-    if len(args) != 1 or name not in FMUS:
-        sys.exit(__doc__)
-    folder, description = FMUS[name]
-    outdir = Path(args[0])
-    outdir.mkdir(parents=True, exist_ok=True)
+def generated(name, folder=None):
+    """{file name: text} of the files generate.py writes for FMU name (its tables in
+    folder, default the FMU's own)."""
+    default_folder, description = FMUS[name]
+    folder = folder or default_folder
     rows = read_table(folder)
     types = read_types(folder)
     # The GUID is a hash of the tables, so any change to the interface changes it.
     digest = hashlib.sha256(name.encode())
     for path in sorted((folder / "variables").glob("*.csv")) + sorted(folder.glob("types.csv")):
-        digest.update(path.read_bytes())
+        digest.update(table_bytes(path) if path.parent.name == "variables" else path.read_bytes())
     h = digest.hexdigest()
     guid = "{" + f"{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}" + "}"
-    for name, text in (
-        ("modelDescription.xml", xml(rows, types, guid, name, description)),
-        ("variables.h", header(rows, types, guid)),
-        ("variables.c", source(rows, types)),
-    ):
-        path = outdir / name
-        if not path.exists() or path.read_text() != text:
-            path.write_text(text)
+    return {
+        "modelDescription.xml": xml(rows, types, guid, name, description),
+        "variables.h": header(rows, types, guid),
+        "variables.c": source(rows, types),
+    }
+
+
+def docs_page():
+    """The text of docs/interface.md: the variables of every FMU in FMUS."""
+    sys.path.insert(0, str(HERE))
+    from interface_doc import page
+    return page([(n, folder, read_table(folder), read_types(folder)) for n, (folder, _) in FMUS.items()])
+
+
+def write_if_changed(path, text):
+    if not path.exists() or path.read_text() != text:
+        path.write_text(text)
+
+
+def main():
+    args = sys.argv[1:]
+    if len(args) == 2 and args[0] == "--docs":
+        out = Path(args[1])
+        out.parent.mkdir(parents=True, exist_ok=True)
+        write_if_changed(out, docs_page())
+        return
+    name = "Drillstring"
+    if len(args) == 3 and args[0] == "--fmu":
+        name, args = args[1], args[2:]
+    if len(args) != 1 or name not in FMUS:
+        sys.exit(__doc__)
+    outdir = Path(args[0])
+    outdir.mkdir(parents=True, exist_ok=True)
+    for file_name, text in generated(name).items():
+        write_if_changed(outdir / file_name, text)
 
 
 if __name__ == "__main__":
