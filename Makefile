@@ -9,7 +9,7 @@ SSP ?= examples/drilling_system.ssp
 # maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j); clang: make fuzz (libFuzzer)
 DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless clang
 
-.PHONY: all setup system-packages fmu demo test test-slow bench clean check-memory crosscheck importers importers-slow fuzz soak
+.PHONY: all setup system-packages fmu demo test test-slow bench docs clean check-memory crosscheck importers importers-slow fuzz soak
 
 all: fmu
 
@@ -119,6 +119,12 @@ bench: fmu
 	$(PY) bench/run_sweep_bench.py
 	$(PY) bench/run_axial_bench.py
 	$(PY) bench/fe_bench.py
+
+# docs/interface.md from the variable tables; docs/figures/*.png from the FMU against
+# the independent references of tests/ (about 30 s)
+docs: fmu
+	$(PY) modelDescription/generate.py --docs docs/interface.md
+	PYTHONPATH=python-harness $(PY) docs/make_figures.py
 
 clean:
 	rm -rf $(BUILD) dist out $(SSP)
