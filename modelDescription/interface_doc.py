@@ -179,6 +179,42 @@ def fmu_section(name, folder, rows, types):
     return out
 
 
+# What every configuration of the FMUs keeps, besides the variables below.
+CONTRACT = """## The contract
+
+The names, causalities and units below are what tests, examples, the harness and
+users' own models script against. A variable may be added at any time; renaming or
+removing one goes together with every caller and a line in the README's changelog.
+
+**The artefact.** `make fmu` writes `dist/Drillstring.fmu` and `dist/TopDrive.fmu`:
+FMI 2.0 Co-Simulation, `modelIdentifier` the FMU's name. Each archive holds
+`modelDescription.xml`, `binaries/linux64/<name>.so`, `documentation/` and `sources/`
+(with a build description, so the FMU can be rebuilt for another platform). The binary
+is self-contained: SUNDIALS is linked statically (TopDrive needs none), only the
+`fmi2*` functions are exported, and it needs nothing beyond the C runtime. Capability
+flags: `canHandleVariableCommunicationStepSize`, `canGetAndSetFMUstate` and
+`canSerializeFMUstate` true, `canBeInstantiatedOnlyOncePerProcess` and
+`needsExecutionTool` false. Default experiment: start 0 s, stop 60 s, step 1 ms.
+
+**Behaviour every configuration keeps.**
+
+- `fmi2DoStep` ends exactly on `t + h` for any `h > 0`: the FMU's clock does not drift
+  from the communication points.
+- A non-finite input, a value outside a variable's min/max, a physically impossible
+  parameter (`pipe_id >= pipe_od`, a zero inertia where one is needed, ...) or a solver
+  failure gives `fmi2Error` and a logger message that names the variable, the value and
+  the limit (a CVODE failure: its flag name). The importer is never crashed and the
+  instance can still be freed.
+- A parameter or input that a configuration does not use is accepted and ignored (the
+  column *used by* says which ones it uses).
+- FMU states are deep copies; a run replayed from a restored or deserialized state
+  repeats the original bit for bit; `fmi2Reset` returns to the state after
+  instantiation.
+- Instances share nothing: two instances stepped from two threads give the results each
+  gives alone.
+""".splitlines() + [""]
+
+
 def page(fmus):
     """fmus: [(name, folder, rows, types)] -> the Markdown text of docs/interface.md"""
     out = [
@@ -201,6 +237,7 @@ def page(fmus):
         "",
         "The physics behind the parameters: the pages of [docs/theory/](README.md#theory).",
         "",
+    ] + CONTRACT + [
         "Contents: " + ", ".join(f"[{name}](#{name.lower()})" for name, _, _, _ in fmus),
         "",
     ]
