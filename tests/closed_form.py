@@ -7,7 +7,7 @@ the FMU without sharing their numerics.
 Units are SI throughout: m, kg/m3, Pa, kg.m2, N.m.s/rad, rad/s, N, N.m, s.
 Parameter names are the FMU variable names (modelDescription/drillstring/variables/
 common.csv); missing names take the values of reference string B
-(design/physics.md, "Reference string B").
+(docs/theory/dlpm.md, "Reference string B").
 """
 
 import math
@@ -16,7 +16,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 # Reference string B (DLPM paper Table 1 completed with the Navarro-Lopez
-# values, design/physics.md), same defaults as common.csv.
+# values, docs/theory/dlpm.md), same defaults as common.csv.
 STRING_B = {
     "pipe_length": 2000.0,        # m
     "pipe_od": 0.127,             # m
@@ -122,7 +122,7 @@ def coulomb_torque(params, omega, wob):
     """Sliding friction magnitude T_c(omega) of the Karnopp-Stribeck law [N.m].
 
     T_c = R_b W (mu_c + (mu_s - mu_c) exp(-gamma_b |omega|)), omega [rad/s],
-    wob [N] (design/physics.md, DLPM paper eq. 10-12 as restated).
+    wob [N] (docs/theory/bit_rock.md, DLPM paper eq. 10-12 as restated).
     """
     p = with_defaults(params)
     mu = p["mu_coulomb"] + (p["mu_static"] - p["mu_coulomb"]) * math.exp(

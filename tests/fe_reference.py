@@ -28,7 +28,7 @@ from scipy.integrate import solve_ivp
 
 GRAVITY = 9.81
 
-# Reference string A (thesis Table 5-1, physics.md)
+# Reference string A (thesis Table 5-1, docs/theory/fe.md)
 STRING_A = {
     "pipe_length": 1000.0, "pipe_od": 0.127, "pipe_id": 0.095,
     "collar_length": 200.0, "collar_od": 0.2286, "collar_id": 0.0762,

@@ -1,7 +1,7 @@
 """Parameter sets of the lumped-model tests, as FMU start values, and their
 translation into the independent reference (reference_lumped.py).
 
-THREE_DOF: the 3-DOF paper's structure (seeds/3dof-axial-torsional-bit-rock.txt):
+THREE_DOF: the 3-DOF paper's structure (docs/theory/lumped.md):
 a speed-driven top, torsion split into J1 (half the string) and J2 (half the
 string plus the BHA) with two springs of twice the string's stiffness, one axial
 mass on a spring to the hook, formation contact with a 3-lobe profile.  The seed
@@ -11,7 +11,7 @@ kg.m2, EA/L = 357 kN/m) with the DLPM paper's BHA inertia 528 kg.m2; axial mass
 10 t, damping 50 kN.s/m; formation 50 MN/m (the paper's middle value), lobes
 2.5 mm, nominal WOB 100 kN, feed 30 m/h.
 
-RGD_CASE: the Aarsnes-Detournay dimensional case of physics.md (a = 0.108 m,
+RGD_CASE: the Aarsnes-Detournay dimensional case of docs/theory/bit_rock.md (a = 0.108 m,
 eps = 60 MPa, zeta = 0.6, sigma = 60 MPa, mu = 0.6, gamma = 1, N = 4; 2000 m of
 0.127/0.108 m pipe, E/G = 200/77 GPa, rho = 8000 kg/m3) lumped the same way:
 GJ/L = 469 N.m/rad, rho J L = 195 kg.m2, EA/L = 350.6 kN/m; the wear-flat length

@@ -1,7 +1,7 @@
 """Independent numpy reference of the torsional DLPM drillstring.
 
-Written from design/physics.md ("Reference string B", "DLPM") and the DLPM
-paper (seeds/alkaragoolee-bryant-2021-dlpm-decay-factor.txt), not from the
+Written from docs/theory/dlpm.md ("Reference string B", "The line") and the DLPM
+paper (Alkaragoolee & Bryant 2021, docs/theory/dlpm.md), not from the
 FMU's C code, so that tests can compare the two.
 
 Method
@@ -40,7 +40,7 @@ The lumped ODEs are advanced by the trapezoidal rule (implicit in the linear
 terms, so the radiation damping Z w is unconditionally stable); the smooth
 sliding friction is treated by one predictor-corrector pass.
 
-Friction (design/physics.md, Karnopp with Stribeck decay):
+Friction (docs/theory/bit_rock.md, Karnopp with Stribeck decay):
 T_s = R_b W mu_s, T_c(w) = R_b W (mu_c + (mu_s - mu_c) exp(-gamma_b |w|)),
 T_ab = T2 - T_mud. With |w| < band: stick (w held at 0, T_fb = T_ab) if
 |T_ab| <= T_s, else break-away with T_fb = T_s sign(T_ab). Otherwise

@@ -1,8 +1,8 @@
 """Independent scipy reference of the lumped drillstring (model = lumped).
 
-Written from design/physics.md ("Lumped torsional chain", "Coupled
-axial-torsional bit-rock interaction") and the 3-DOF paper
-(seeds/3dof-axial-torsional-bit-rock.txt), not from the FMU's C code, so that
+Written from docs/theory/lumped.md and docs/theory/bit_rock.md (the lumped chain, its
+axial part and the bit laws) and the 3-DOF paper
+(docs/theory/lumped.md), not from the FMU's C code, so that
 tests can compare the two.  It integrates with scipy.integrate.solve_ivp
 (DOP853) and treats every switch as a terminal event after which the
 integration restarts with the new set of equations.

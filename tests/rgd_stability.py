@@ -1,7 +1,7 @@
 """Closed-form steady drilling of the Richard-Germay-Detournay law and the linear
 stability of that steady state for a lumped chain (test oracles, no time stepping).
 
-Steady drilling at bit speed Omega and rate of penetration V (physics.md, RGD):
+Steady drilling at bit speed Omega and rate of penetration V (docs/theory/bit_rock.md, RGD):
 the bit turns by 2 pi/N in t_N = 2 pi/(N Omega), so the depth of cut per
 revolution is d = 2 pi V / Omega, and with the wear flats fully in contact
 

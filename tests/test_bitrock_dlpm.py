@@ -23,7 +23,7 @@ RPM = math.pi / 30
 
 FORMATION = dict(model="dlpm", bit_rock_law="formation_contact", hook_speed=FEED, formation_stiffness=50e6,
                  rock_profile_amplitude=1e-3, axial_damping=20000.0, axial_mass=40000.0)
-# the Aarsnes-Detournay dimensional case (physics.md) on the distributed string; a
+# the Aarsnes-Detournay dimensional case (docs/theory/bit_rock.md) on the distributed string; a
 # BHA of 100 kg.m2 with 300 N.m.s/rad of damping, no axial damper (the line only)
 AD = dict(model="dlpm", bit_rock_law="rgd", pipe_od=0.127, pipe_id=0.108, youngs_modulus=200e9, shear_modulus=77e9,
           density=8000.0, bit_radius=0.108, hook_speed=FEED, wob_setpoint=0.0, bha_damping=300.0,

@@ -1,4 +1,4 @@
-"""The 3-DOF paper's trends (seeds/3dof-axial-torsional-bit-rock.txt, abstract and
+"""The 3-DOF paper's trends (docs/theory/lumped.md, abstract and
 conclusion), measured on the lumped model with formation contact (lumped_cases.
 THREE_DOF: the paper's structure; its Table 1 was lost, so the numbers are ours).
 

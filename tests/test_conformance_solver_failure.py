@@ -1,4 +1,4 @@
-"""A CVODE failure (interface.md, issue 5): reported through the logger with CVODE's
+"""A CVODE failure (docs/interface.md, issue 5): reported through the logger with CVODE's
 own flag name, returned as fmi2Error (the instance then is in state Error; never
 fmi2Discard, on which fmpy's simulate_fmu would retry the same step for ever), and
 never an endless loop inside the FMU.

@@ -9,7 +9,7 @@ import pytest
 from fmu_session import Drillstring
 
 RPM = 2 * math.pi / 60
-# reference string B (physics.md); the FMU's defaults
+# reference string B (docs/theory/dlpm.md); the FMU's defaults
 RHO, G = 7850.0, 76.923e9
 OD, ID, LENGTH = 0.127, 0.10861, 2000.0
 J_POLAR = math.pi / 32 * (OD**4 - ID**4)
@@ -20,7 +20,7 @@ R_BIT, WOB, MU_S, MU_C = 0.155575, 97347.0, 0.8, 0.5
 
 
 def coulomb_torque(w, decay=0.9, wob=WOB):
-    """DLPM paper eq. 11-12 (standard form, physics.md)."""
+    """DLPM paper eq. 11-12 (standard form, docs/theory/bit_rock.md)."""
     return R_BIT * wob * (MU_C + (MU_S - MU_C) * math.exp(-decay * abs(w)))
 
 
@@ -143,7 +143,7 @@ def test_energy_audit_closes_in_stick_slip(collar_length):
 
 
 def test_stick_slip_at_60_rpm_and_none_at_200_rpm():
-    """DLPM paper section 4 / physics.md: string B sticks and slips at 60 RPM with bit
+    """DLPM paper section 4 / docs/theory/dlpm.md: string B sticks and slips at 60 RPM with bit
     speed peaks of 2-3x the table speed, and drills smoothly at 200 RPM (gamma_b 0.9)."""
     with Drillstring(drive_speed=60 * RPM) as fmu:
         low = fmu.run(120.0, h=1e-3, outputs=["bit_speed", "stuck"])
@@ -195,7 +195,7 @@ def test_critical_speed_rises_with_weight_on_bit():
 
 
 def test_results_do_not_depend_on_karnopp_band():
-    """physics.md: stick-slip results insensitive to the Karnopp band between 1e-6
+    """docs/theory/dlpm.md: stick-slip results insensitive to the Karnopp band between 1e-6
     and 1e-3 rad/s (the band only decides when a slowing bit is tested for sticking)."""
     indices = []
     for band in (1e-6, 1e-4, 1e-3):

@@ -1,6 +1,6 @@
 """FE model (model = fe) behind the FMI interface: bad parameters give fmi2Error
 with a message naming variable and value, FMU states replay bit for bit, the
-variable table declares the FE parameters (interface.md, preamble)."""
+variable table declares the FE parameters (docs/interface.md, the contract)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The FMU as an artefact and its FMI contract (interface.md): validation, binary
+"""The FMU as an artefact and its FMI contract (docs/interface.md): validation, binary
 hygiene, the variables, the call sequence and bad input."""
 
 import math
@@ -59,7 +59,7 @@ def test_fmu_validates_without_findings():
 
 
 def test_archive_layout_and_capabilities():
-    """interface.md: archive content, modelIdentifier, capability flags, DefaultExperiment."""
+    """docs/interface.md: archive content, modelIdentifier, capability flags, DefaultExperiment."""
     names = zipfile.ZipFile(FMU_PATH).namelist()
     for required in ("modelDescription.xml", "binaries/linux64/Drillstring.so", "documentation/index.html"):
         assert required in names
@@ -110,7 +110,7 @@ def test_rpm_display_unit_converts_rad_per_s():
 
 
 def test_do_step_ends_exactly_on_the_communication_point_for_any_step():
-    """interface.md: fmi2DoStep integrates exactly to t + h, for irregular steps too:
+    """docs/interface.md: fmi2DoStep integrates exactly to t + h, for irregular steps too:
     the same end time reached with other steps gives the same bit speed."""
     rng = np.random.default_rng(1)
     steps = rng.uniform(1e-4, 0.05, size=400)

@@ -1,7 +1,7 @@
 """Stick-slip mitigation at the reference operating point, through the harness master.
 
 The examples stiff_pi.toml, soft_torque.toml and ztorque.toml: reference string
-B at 60 RPM and WOB 97,347 N from rest (physics.md), the drive
+B at 60 RPM and WOB 97,347 N from rest (docs/theory/dlpm.md), the drive
 of reference string B (930 kg.m2, 425 N.m.s/rad) with 50 kN.m / 250 kN.m/s at
 the table, 60 s at 1 ms, indices after a 20 s transient.  The issue's claim:
 against a stiff PI (full stick-slip: UTR 1), SoftTorque cuts the UTR at least
@@ -40,7 +40,7 @@ def test_stiff_pi_shows_full_stick_slip_at_60_rpm(indices):
     ix = indices["stiff_pi"]
     assert ix["utr"] == pytest.approx(1.0)
     assert ix["stuck_fraction"] > 0.2
-    assert 2.0 <= ix["peak_ratio"] <= 3.0  # physics.md: slip peaks at 2-3x the table speed
+    assert 2.0 <= ix["peak_ratio"] <= 3.0  # docs/theory/dlpm.md: slip peaks at 2-3x the table speed
 
 
 @pytest.mark.parametrize("kind", ["soft_torque", "z_torque"])

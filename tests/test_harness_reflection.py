@@ -1,6 +1,6 @@
 """Reflection coefficient of each surface controller, measured through the FMU.
 
-physics.md ("Surface controllers, impedance view"): a drive presenting Z_td to
+docs/theory/controllers.md ("Impedance view"): a drive presenting Z_td to
 the pipe reflects an up-going wave b as a down-going a = r b with
 r = (Z - Z_td) / (Z + Z_td), Z = J_p sqrt(G rho).
 

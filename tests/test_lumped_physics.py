@@ -1,6 +1,6 @@
 """Physics of the lumped chain (model = lumped) through the FMU, each claim against
 an independent source named in its docstring: the scipy reference
-reference_lumped.py (written from physics.md, not from the C code), closed-form
+reference_lumped.py (written from docs/theory/lumped.md, not from the C code), closed-form
 balances, and numpy's eigenvalues."""
 
 import math
@@ -25,7 +25,7 @@ def stick_periods(t, stuck):
 
 
 def test_navarro_lopez_torque_driven_stick_slip_matches_scipy_reference():
-    """Navarro-Lopez 4-DOF (physics.md), torque-driven at 10 kN.m, WOB 97,347 N:
+    """Navarro-Lopez 4-DOF (docs/theory/lumped.md), torque-driven at 10 kN.m, WOB 97,347 N:
     from rest the bit sticks and slips; the FMU and the independent solve_ivp
     reference (exact stick/slip events) agree on the limit cycle's period, bit
     speed range and stuck fraction."""

@@ -2,7 +2,7 @@
 
 Each test measures a physical claim against an independent source: a closed
 form (tests/closed_form.py), an energy balance, or the expected behaviour
-stated in design/physics.md ("Reference string B", DLPM paper section 4).
+stated in docs/theory/dlpm.md ("Reference string B", DLPM paper section 4).
 String B is the default parameter set; rates are in rad/s.
 """
 
@@ -178,7 +178,7 @@ def test_energy_audit_closes_in_torque_mode():
 
 
 def test_string_b_sticks_and_slips_at_60_rpm(stick_slip_60rpm):
-    """Source: physics.md string B / DLPM paper section 4.
+    """Source: docs/theory/dlpm.md string B / DLPM paper section 4.
 
     Below the critical speed the bit sticks and slips; in the slip phase it
     peaks at 2-3 x the table speed (checked here as 1.5-4 x), measured on
@@ -198,7 +198,7 @@ def test_string_b_sticks_and_slips_at_60_rpm(stick_slip_60rpm):
 
 
 def test_bit_torque_follows_the_karnopp_stribeck_law(stick_slip_60rpm):
-    """Source: physics.md Karnopp friction with Stribeck decay (eq. 9-12).
+    """Source: docs/theory/bit_rock.md Karnopp friction with Stribeck decay (eq. 9-12).
 
     Sliding: tob = T_c(w_b) sign(w_b). Stuck: the string holds the bit with
     0 < tob <= T_s = R_b W mu_s (the table winds the string up forward).
@@ -226,7 +226,7 @@ def test_bit_torque_follows_the_karnopp_stribeck_law(stick_slip_60rpm):
 
 
 def test_string_b_stops_sticking_at_200_rpm():
-    """Source: physics.md string B (stick-slip only below a critical speed).
+    """Source: docs/theory/dlpm.md string B (stick-slip only below a critical speed).
 
     At 200 rpm with gamma_b = 0.9 the start-up transient may stick, but
     after 60 s the bit no longer sticks.
@@ -260,7 +260,7 @@ def test_steady_initial_state_is_an_equilibrium(mode):
 
 
 def test_stick_slip_does_not_depend_on_the_karnopp_band():
-    """Source: physics.md string B (band between 1e-6 and 1e-3 rad/s)."""
+    """Source: docs/theory/dlpm.md string B (band between 1e-6 and 1e-3 rad/s)."""
     omega = 60 * RPM
     stats = []
     for band in (1e-6, 1e-3):

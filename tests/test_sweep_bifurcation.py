@@ -47,7 +47,7 @@ unit = "rpm"
 
 
 def test_bit_speed_peaks_of_stick_slip_reach_two_to_three_times_the_table_speed(tmp_path):
-    """physics.md / DLPM paper section 4: at 60 rpm string B sticks and slips, the bit
+    """docs/theory/dlpm.md / DLPM paper section 4: at 60 rpm string B sticks and slips, the bit
     speed peaking at 2-3.5x the table speed (several peaks, not steady); at 200 rpm it
     drills smoothly, every peak within 0.5-1.5x the table speed."""
     spec = spec_of(BIFURCATION)
@@ -62,7 +62,7 @@ def test_bit_speed_peaks_of_stick_slip_reach_two_to_three_times_the_table_speed(
 
 
 def test_wob_of_the_torsional_dlpm_is_one_steady_branch_at_the_setpoint(tmp_path):
-    """--variable wob: the DLPM imposes the WOB (interface.md), so the diagram is one dot
+    """--variable wob: the DLPM imposes the WOB (docs/theory/bit_rock.md), so the diagram is one dot
     per speed at wob_setpoint (97,347 N, the FMU default)."""
     path = tmp_path / "wob.toml"
     path.write_text(BIFURCATION.replace("stop_time = 120.0", "stop_time = 20.0")

@@ -63,7 +63,7 @@ def test_sequential_rows_hold_the_indices_of_independent_fmpy_runs(sequential):
         assert float(r[col["peak_bit_speed [rad/s]"]]) == ix["max_bit_speed"]
         assert float(r[col["utr [1]"]]) == ix["utr"]
         assert float(r[col["bounce_fraction [1]"]]) == 0.0  # the DLPM never lifts off
-    # 40 rpm sticks, 160 rpm does not (physics.md: critical speed of string B ~ 100-150 rpm)
+    # 40 rpm sticks, 160 rpm does not (docs/theory/dlpm.md: critical speed of string B ~ 100-150 rpm)
     stuck = {float(r[0]): float(r[col["stuck_fraction [1]"]]) for r in body if float(r[1]) > 0}
     assert stuck[40.0] > 0.1 and stuck[160.0] == 0.0
 

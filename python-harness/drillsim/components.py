@@ -20,7 +20,7 @@ Sign convention: speeds and torques positive in the drilling direction; the
 drive torque accelerates the drive inertia; ``surface_torque`` is the torque in
 the string at the top, which the drive feels as a load.
 
-Impedance view (physics.md, "Surface controllers"): a drive whose torque
+Impedance view (docs/theory/controllers.md): a drive whose torque
 perturbation answers a speed perturbation as ``dT_drive = -Z_td(i w) dw`` seen
 from the string reflects an up-going wave ``b`` at the top as ``a = r b`` with
 ``r = (Z - Z_td) / (Z + Z_td)``, ``Z = J_p sqrt(G rho)`` the pipe impedance.
@@ -76,7 +76,7 @@ def stiff_pi_gains(impedance, drive_inertia, factor=30.0):
 
 
 def soft_torque_gains(impedance, drive_inertia, stick_slip_frequency):
-    """SoftTorque / SoftSpeed gains by the impedance rule (physics.md).
+    """SoftTorque / SoftSpeed gains by the impedance rule (docs/theory/controllers.md).
 
     kp = Z (of the order of the pipe impedance), ki = (2 pi f_t)^2 J so that the
     integral stiffness cancels the drive inertia at the stick-slip frequency

@@ -1,7 +1,7 @@
 """Stick-slip indices of a bit-speed record.
 
-The definitions follow the 'Surface controllers' section of the physics notes
-(shared/design/physics.md).  All averages are time-weighted with the trapezoidal
+The definitions are those of docs/theory/controllers.md ("Stick-slip
+indices").  All averages are time-weighted with the trapezoidal
 rule on the actual sample times, so a record with a variable output interval
 gives the same indices as a uniformly sampled one.
 """
