@@ -3,7 +3,7 @@
 
 (1) Throughput: one sweep of reference string B from rest (table speed x WOB,
     90 s at 2 ms communication steps, indices after 60 s: the runs of the
-    critical-speed studies) run by ``drillsim.sweep.run_sweep`` on a local Dask
+    critical-speed studies) run by ``drillsim.sweeps.sweep.run_sweep`` on a local Dask
     cluster of 1 and of 2 worker processes, and in this process without Dask
     (the reference).  Modes are repeated interleaved (``--repeat``) so the load
     of this shared 2-core machine drifts alike for all; the best repeat of each
@@ -12,10 +12,10 @@
     Target: 2 workers >= 1.8x the points per minute of 1 worker.
 (2) The DLPM paper's full study: examples/sweeps/dlpm_table2.toml (81
     combinations, bisection on the table speed to 2 rpm) through
-    ``drillsim.critical_speed.run_critical_speed`` on 2 local workers.
+    ``drillsim.sweeps.critical_speed.run_critical_speed`` on 2 local workers.
     Target: under 10 minutes.
 Also: one point through ``drillsim.fmu.simulate`` (fmpy.simulate_fmu) against
-the sweep's own runner (``drillsim.sweep_worker.run_fmu``).
+the sweep's own runner (``drillsim.sweeps.worker.run_fmu``).
 
 Writes _build/bench/sweep_results.md and _build/bench/sweep_results.json.
 Exit codes: 0 measured (targets met or not), 1 a target missed and --strict,
@@ -101,7 +101,7 @@ def machine():
 def fmpy_vs_runner(package, repeat):
     """Seconds of one 90 s point through fmpy.simulate_fmu and through run_fmu (medians)."""
     from drillsim.fmu import simulate
-    from drillsim.sweep_worker import run_fmu
+    from drillsim.sweeps.worker import run_fmu
     values = {"initial_state": "rest", "drive_speed": 2 * math.pi}
     outs = ["bit_speed", "surface_speed", "stuck", "bit_bounce"]
     a, b = [], []
@@ -158,8 +158,8 @@ def package_path(package):
 
 
 def throughput(args, package, spec):
-    from drillsim.sweep import run_sweep
-    from drillsim.sweep_exec import ExecutorSpec
+    from drillsim.sweeps.sweep import run_sweep
+    from drillsim.sweeps.executor import ExecutorSpec
     runs = {"sequential": [], "1 worker": [], "2 workers": []}
     modes = [("sequential", 0), ("1 worker", 1), ("2 workers", 2)]
     reference = None
@@ -195,9 +195,9 @@ def throughput(args, package, spec):
 
 
 def study(package):
-    from drillsim.critical_speed import run_critical_speed
-    from drillsim.sweep import load_sweep
-    from drillsim.sweep_exec import ExecutorSpec
+    from drillsim.sweeps.critical_speed import run_critical_speed
+    from drillsim.sweeps.spec import load_sweep
+    from drillsim.sweeps.executor import ExecutorSpec
     spec = load_sweep(ROOT / "examples" / "sweeps" / "dlpm_table2.toml", package_path(package))
     out = BUILD / "dlpm_table2"
     s = run_critical_speed(spec, out, package, ExecutorSpec(workers=2), progress=False,
@@ -251,8 +251,8 @@ def main():
     if not args.fmu.is_file():
         print(f"run_sweep_bench: no FMU at {args.fmu} (make fmu)", file=sys.stderr)
         return 2
-    from drillsim.sweep import parse_sweep
-    from drillsim.sweep_worker import FmuPackage
+    from drillsim.sweeps.spec import parse_sweep
+    from drillsim.sweeps.worker import FmuPackage
     package = FmuPackage.from_path(args.fmu)
     _PATHS[package.digest] = args.fmu
     BUILD.mkdir(parents=True, exist_ok=True)

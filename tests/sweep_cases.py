@@ -51,13 +51,13 @@ wob_setpoint = { values = [50, 150], unit = "kN" }
 
 
 def package():
-    from drillsim.sweep_worker import FmuPackage
+    from drillsim.sweeps.worker import FmuPackage
     return FmuPackage.from_path(FMU_PATH)
 
 
 def spec_of(text, path="test.toml"):
     import tomllib
-    from drillsim.sweep import parse_sweep
+    from drillsim.sweeps.spec import parse_sweep
     return parse_sweep(tomllib.loads(text), package(), path)
 
 

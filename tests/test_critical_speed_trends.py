@@ -7,10 +7,10 @@ import pytest
 
 from sweep_cases import drillsim, package, spec_of, ROOT
 
-import drillsim.critical_speed as cs
+import drillsim.sweeps.critical_speed as cs
 from drillsim.fmu import simulate
 from drillsim.indices import stick_slip_indices
-from drillsim.sweep_exec import ExecutorSpec
+from drillsim.sweeps.executor import ExecutorSpec
 
 SMALL_STUDY = ROOT / "examples" / "sweeps" / "critical_speed_small.toml"
 

@@ -6,9 +6,9 @@ import numpy as np
 
 from sweep_cases import drillsim, package, spec_of
 
-from drillsim.bifurcation import bifurcation_settings, find_peaks, read_bifurcation, \
+from drillsim.sweeps.bifurcation import bifurcation_settings, find_peaks, read_bifurcation, \
     run_bifurcation
-from drillsim.sweep_exec import ExecutorSpec
+from drillsim.sweeps.executor import ExecutorSpec
 
 RPM = math.pi / 30
 

@@ -17,8 +17,8 @@ from sweep_cases import LONGER_SWEEP, SMALL_SWEEP, dask_command, drillsim, env, 
 
 from drillsim.fmu import simulate
 from drillsim.indices import stick_slip_indices
-from drillsim.sweep import run_sweep
-from drillsim.sweep_exec import ExecutorSpec
+from drillsim.sweeps.sweep import run_sweep
+from drillsim.sweeps.executor import ExecutorSpec
 
 
 def rows(path):
@@ -212,7 +212,8 @@ def test_a_point_that_kills_its_worker_is_recorded_failed_and_the_rest_finish(tm
     would) ends as a 'failed' row naming the dead worker; the nanny restarts the worker
     and the other points finish."""
     import dask
-    from drillsim.sweep_exec import Job, ResultStore, run_jobs
+    from drillsim.sweeps.executor import Job, run_jobs
+    from drillsim.sweeps.store import ResultStore
     store = ResultStore(tmp_path / "crash.csv", ["x"], [("y", "")], {"test": 1})
     jobs = [Job((str(v),), (v,)) for v in (1, 2, 3)]
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
@@ -252,7 +253,7 @@ def test_a_point_past_its_time_limit_is_a_failed_row_and_the_others_finish(tmp_p
 
 @pytest.mark.parametrize("value", ["0.0", "-5.0", "\"soon\""])
 def test_a_bad_time_limit_is_refused_by_name(value):
-    from drillsim.sweep import SweepError
+    from drillsim.sweeps.spec import SweepError
     with pytest.raises(SweepError) as err:
         spec_of(SMALL_SWEEP.replace("transient = 10.0", f"transient = 10.0\ntime_limit = {value}"))
     assert "time_limit" in str(err.value)

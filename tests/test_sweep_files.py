@@ -7,8 +7,8 @@ import pytest
 
 from sweep_cases import ROOT, SMALL_SWEEP, drillsim, package, spec_of
 
-from drillsim.sweep import SweepError, base_scenario_from_toml, load_sweep
-from drillsim.sweep_worker import unpacked_fmu
+from drillsim.sweeps.spec import SweepError, base_scenario_from_toml, load_sweep
+from drillsim.sweeps.worker import unpacked_fmu
 
 EXAMPLES = sorted((ROOT / "examples" / "sweeps").glob("*.toml"))
 

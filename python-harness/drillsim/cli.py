@@ -11,7 +11,8 @@ error or bad scenario file, 3 (hil) more deadline misses than allowed.
 import argparse
 import sys
 
-from . import demo, hil, modes, run, sweep_cli
+from . import demo, hil, modes, run
+from .sweeps import cli as sweep_cli
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS"]
 

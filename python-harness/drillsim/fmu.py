@@ -25,8 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SimulationError", "default_fmu_path", "model_description", "output_names",
-           "resolve_start_values", "simulate", "units"]
+__all__ = ["SimulationError", "SimulationTimeout", "default_fmu_path", "fmu_file",
+           "model_description", "output_names", "resolve_start_values", "simulate", "units",
+           "variable_map"]
 
 #: Environment variable that overrides the FMU location.
 FMU_ENV = "DRILLSIM_FMU"
@@ -41,7 +42,7 @@ class SimulationError(RuntimeError):
 
 
 class SimulationTimeout(SimulationError):
-    """A run went past its wall-clock time limit (see drillsim.sweep_worker.run_fmu)."""
+    """A run went past its wall-clock time limit (see drillsim.sweeps.worker.run_fmu)."""
 
 
 # fmpy 0.3.32 keeps one process-wide logger proxy; simulate_fmu(logger=f) leaves it
@@ -72,7 +73,8 @@ def default_fmu_path():
     return Path(__file__).resolve().parents[2] / "dist" / "Drillstring.fmu"
 
 
-def _fmu_file(fmu):
+def fmu_file(fmu=None):
+    """The FMU file ``fmu`` (default :func:`default_fmu_path`); FileNotFoundError if missing."""
     path = Path(fmu) if fmu is not None else default_fmu_path()
     if not path.exists():
         raise FileNotFoundError(
@@ -87,7 +89,7 @@ def model_description(fmu=None):
     default :func:`default_fmu_path`.  Parsed once per file version (cached on
     path and modification time).
     """
-    path = _fmu_file(fmu).resolve()
+    path = fmu_file(fmu).resolve()
     return _read_model_description(str(path), path.stat().st_mtime_ns)
 
 
@@ -97,7 +99,8 @@ def _read_model_description(path, mtime_ns):
     return read_model_description(path, validate=False)
 
 
-def _variables(md):
+def variable_map(md):
+    """Dictionary name -> ModelVariable of all variables."""
     return {v.name: v for v in md.modelVariables}
 
 
@@ -159,7 +162,7 @@ def resolve_start_values(md, start_values):
         Unknown variable, a variable that is not a parameter or input, or an
         unknown enumeration item.
     """
-    variables = _variables(md)
+    variables = variable_map(md)
     resolved = {}
     for name, value in (start_values or {}).items():
         var = variables.get(name)
@@ -180,7 +183,7 @@ def _check_input(md, signals):
     names = getattr(getattr(signals, "dtype", None), "names", None)
     if not names or names[0] != "time":
         raise ValueError("input must be a structured numpy array whose first field is 'time'")
-    variables = _variables(md)
+    variables = variable_map(md)
     for name in names[1:]:
         var = variables.get(name)
         if var is None:
@@ -193,7 +196,7 @@ def _check_input(md, signals):
 def _check_outputs(md, outputs):
     if outputs is None:
         return output_names(md)
-    names = list(_variables(md))
+    names = list(variable_map(md))
     for name in outputs:
         if name not in names:
             raise _unknown(name, names)
@@ -250,7 +253,7 @@ def simulate(start_values, stop_time=None, step_size=1e-3, output_interval=None,
         An FMI call failed; the message includes the FMU's error log.
         (FMU warnings of a successful run go to the 'drillsim.fmu' logger.)
     """
-    path = _fmu_file(fmu)
+    path = fmu_file(fmu)
     md = model_description(path)
     values = resolve_start_values(md, start_values)
     _check_input(md, input)

@@ -26,7 +26,7 @@ import os
 import numpy as np
 
 from .components import UNITS as SIGNAL_UNITS
-from .fmu import SimulationError, _fmu_file, model_description, resolve_start_values, units
+from .fmu import SimulationError, fmu_file, model_description, resolve_start_values, units
 
 __all__ = ["FmuSlave", "Recorder", "prepare", "simulate_system", "initial_values", "result_units",
            "HARNESS_SIGNALS"]
@@ -56,7 +56,7 @@ class FmuSlave:
         from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
         from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
 
-        self.path = _fmu_file(fmu)
+        self.path = fmu_file(fmu)
         self.md = model_description(self.path)
         self.variables = {v.name: v for v in self.md.modelVariables}
         values = resolve_start_values(self.md, start_values)

@@ -165,9 +165,9 @@ def write_ssp(scenario, path, fmu=None, topdrive_fmu=None, stop_time=None):
     :func:`drillsim.fmu.default_fmu_path`; ``topdrive_fmu``: default
     :func:`drillsim.topdrive_fmu.default_topdrive_path`).
     """
-    from .fmu import _fmu_file, model_description
+    from .fmu import fmu_file, model_description
     p = ssp_parameters(scenario, fmu, topdrive_fmu, stop_time)
-    ds_path, td_path = _fmu_file(fmu), _fmu_file(p["topdrive_fmu"])
+    ds_path, td_path = fmu_file(fmu), fmu_file(p["topdrive_fmu"])
     mds = {"Drillstring": model_description(ds_path), "TopDrive": model_description(td_path)}
     params = {"TopDrive": p["TopDrive"], "Drillstring": p["Drillstring"]}
     path = Path(path)

@@ -1,9 +1,9 @@
 """The ``drillsim sweep``, ``drillsim critical-speed`` and ``drillsim bifurcation`` commands.
 
 :func:`add_sweep_commands` adds them to the ``drillsim`` parser (one call in
-:mod:`drillsim.cli`); each is a thin layer over :func:`drillsim.sweep.run_sweep`,
-:func:`drillsim.critical_speed.run_critical_speed` and
-:func:`drillsim.bifurcation.run_bifurcation`.
+:mod:`drillsim.cli`); each is a thin layer over :func:`drillsim.sweeps.sweep.run_sweep`,
+:func:`drillsim.sweeps.critical_speed.run_critical_speed` and
+:func:`drillsim.sweeps.bifurcation.run_bifurcation`.
 """
 
 import argparse
@@ -169,10 +169,10 @@ def add_sweep_commands(sub):
 
 
 def _prepare(args):
-    from .sweep import load_sweep
-    from .sweep_exec import ExecutorSpec
-    from .sweep_worker import FmuPackage
-    from .fmu import default_fmu_path
+    from .spec import load_sweep
+    from .executor import ExecutorSpec
+    from .worker import FmuPackage
+    from ..fmu import default_fmu_path
     if args.workers is not None and args.workers < 0:
         raise _Usage(f"--workers {args.workers}: give 0 or more")
     if args.max_points is not None and args.max_points < 0:
@@ -215,7 +215,7 @@ def _report(name, summary, extra=()):
 
 
 def _run(args, name, body):
-    from .sweep_exec import SweepError
+    from .spec import SweepError
     try:
         return body()
     except (SweepError, _Usage) as exc:

@@ -31,9 +31,11 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .sweep import SweepError, _check_keys, _number, _unit, _variables, manifest
-from .sweep_exec import ExecutorSpec, Job, ResultStore, run_jobs
-from .sweep_worker import FmuPackage
+from ..fmu import variable_map
+from .spec import SweepError, check_keys, check_number, manifest, unit_conversion
+from .executor import ExecutorSpec, Job, run_jobs
+from .store import ResultStore
+from .worker import FmuPackage
 
 __all__ = ["bifurcation_settings", "find_peaks", "bifurcation_point", "run_bifurcation",
            "read_bifurcation", "plot_bifurcation"]
@@ -46,24 +48,24 @@ def bifurcation_settings(spec, variable=None):
     """Check ``spec.tables['bifurcation']`` (optional) against the FMU; ``variable`` overrides."""
     where = f"{spec.path}: [bifurcation]"
     table = spec.tables.get("bifurcation", {})
-    _check_keys(table, _KEYS, where)
+    check_keys(table, _KEYS, where)
     if not spec.axes:
         raise SweepError(f"{spec.path}: a bifurcation diagram needs at least one axis")
     parameter = table.get("parameter", spec.axes[0].name)
     spec.axis(parameter)
     name = variable or table.get("variable", "bit_speed")
-    var = _variables(spec.md).get(name)
+    var = variable_map(spec.md).get(name)
     if var is None or var.causality != "output" or var.type != "Real":
         outputs = [v.name for v in spec.md.modelVariables
                    if v.causality == "output" and v.type == "Real"]
         raise SweepError(f"{where} variable {name!r} is not a Real output of the FMU "
                          f"(choose one of {', '.join(outputs)})")
     unit = table.get("unit", var.displayUnit or var.unit or "")
-    factor, offset, unit = _unit(spec.md, var, unit, f"{where} unit")
+    factor, offset, unit = unit_conversion(spec.md, var, unit, f"{where} unit")
     max_peaks = table.get("max_peaks", 300)
     if not isinstance(max_peaks, int) or isinstance(max_peaks, bool) or max_peaks < 1:
         raise SweepError(f"{where} max_peaks = {max_peaks!r} must be a positive integer")
-    prominence = _number(table.get("prominence", 1e-3), f"{where} prominence")
+    prominence = check_number(table.get("prominence", 1e-3), f"{where} prominence")
     if not 0 <= prominence < 1:
         raise SweepError(f"{where} prominence = {prominence} must be in [0, 1)")
     si_unit = var.unit or (var.declaredType.unit if var.declaredType is not None else "") or ""
@@ -111,15 +113,15 @@ def run_bifurcation(spec, out_dir, package=None, executor=None, progress=True, r
                     retry_failed=False, max_points=None, variable=None, plot=True):
     """Simulate every point of ``spec``, write ``bifurcation.csv`` and ``bifurcation.png``.
 
-    Parameters as for :func:`drillsim.sweep.run_sweep`; ``variable`` overrides
+    Parameters as for :func:`drillsim.sweeps.sweep.run_sweep`; ``variable`` overrides
     the sweep file's ``[bifurcation] variable``.
 
     Returns
     -------
     dict
-        The summary of :func:`drillsim.sweep.run_sweep` plus 'plots' and 'settings'.
+        The summary of :func:`drillsim.sweeps.sweep.run_sweep` plus 'plots' and 'settings'.
     """
-    from .fmu import default_fmu_path
+    from ..fmu import default_fmu_path
     package = package or FmuPackage.from_path(default_fmu_path())
     settings = bifurcation_settings(spec, variable)
     axes = spec.axes

@@ -1,4 +1,4 @@
-"""Parameter sweeps: sweep files, their points, and the stick-slip indices of each point.
+"""Sweep files: the base scenario, the axes and the points of a sweep.
 
 A sweep file (TOML) names a base scenario and the axes::
 
@@ -30,12 +30,12 @@ Enumerations take item names (``friction_law = ["karnopp_stribeck",
 "tanh_rational"]``).  Values are converted to SI only when they reach the FMU;
 the CSV columns keep the sweep file's unit (``wob_setpoint [kN]``).
 
-``drillsim sweep`` (:func:`run_sweep`) simulates every point and writes one row
-per point to ``DIR/sweep.csv``: the axis values, the indices of
-:data:`INDEX_COLUMNS` after the transient, and the run status ('ok',
-'failed' with the FMU's message, 'error' if the worker was lost).  The
-critical-speed and bifurcation studies (:mod:`drillsim.critical_speed`,
-:mod:`drillsim.bifurcation`) read their own tables from the same file.
+The studies run on a :class:`SweepSpec`: the plain sweep
+(:mod:`drillsim.sweeps.sweep`), the critical-speed and bifurcation studies
+(:mod:`drillsim.sweeps.critical_speed`, :mod:`drillsim.sweeps.bifurcation`),
+which read their own tables from the same file.  The checks here
+(:func:`check_keys`, :func:`check_number`, :func:`unit_conversion`,
+:func:`settable_variable`) are shared with their parsers.
 """
 
 import itertools
@@ -46,32 +46,18 @@ from pathlib import Path
 
 import numpy as np
 
-from .fmu import default_fmu_path, resolve_start_values
-from .indices import stick_slip_indices
-from .sweep_exec import ExecutorSpec, Job, ResultStore, SweepError, run_jobs
-from .sweep_worker import FmuPackage, run_fmu, unpacked_fmu
+from ..fmu import default_fmu_path, resolve_start_values, variable_map
+from .worker import FmuPackage, run_fmu, unpacked_fmu
 
-__all__ = ["BaseScenario", "Axis", "SweepSpec", "SweepError", "INDEX_COLUMNS",
-           "base_scenario_from_toml", "load_sweep", "parse_sweep", "run_sweep",
-           "sweep_point", "point_indices"]
+__all__ = ["BaseScenario", "Axis", "SweepSpec", "SweepError", "base_scenario_from_toml",
+           "load_sweep", "parse_sweep", "manifest", "check_keys", "check_number",
+           "unit_conversion", "settable_variable"]
 
-#: Columns of the stick-slip indices in ``sweep.csv``: (name, unit).
-INDEX_COLUMNS = [
-    ("stuck_fraction", "1"),     # time-weighted fraction of the window the bit is stuck
-    ("severity", "1"),           # (max - min bit speed) / (2 mean bit speed)
-    ("utr", "1"),                # (Omega0 - min bit speed) / Omega0
-    ("period", "s"),             # mean time between stick onsets (spectral if < 2 onsets)
-    ("peak_bit_speed", "rad/s"),  # max bit speed
-    ("peak_ratio", "1"),         # max bit speed / Omega0
-    ("min_bit_speed", "rad/s"),
-    ("mean_bit_speed", "rad/s"),
-    ("bounce_fraction", "1"),    # time-weighted fraction with bit_bounce true (DLPM: 0)
-    ("stick_onsets", ""),        # stick onsets counted for the period
-]
-
-_SWEEP_OUTPUTS = ["bit_speed", "surface_speed", "stuck", "bit_bounce"]
 _SETTABLE = ("parameter", "input")
-_trapezoid = getattr(np, "trapezoid", None) or np.trapz
+
+
+class SweepError(ValueError):
+    """A usage error: a bad sweep file, or a result directory of another study."""
 
 
 # ---------------------------------------------------------------------------
@@ -116,7 +102,7 @@ class BaseScenario:
         """Simulate the base scenario with ``overrides`` (SI start values) on top.
 
         ``window_only`` records only the window after the transient.  Returns
-        :func:`drillsim.sweep_worker.run_fmu`'s ``(result, info)``.
+        :func:`drillsim.sweeps.worker.run_fmu`'s ``(result, info)``.
         """
         values = dict(self.start_values)
         values.update(overrides)
@@ -162,12 +148,12 @@ def base_scenario_from_toml(table, md=None, where="[base]"):
     if md is None:
         from .fmu import model_description
         md = model_description()
-    _check_keys(table, _BASE_KEYS, where)
+    check_keys(table, _BASE_KEYS, where)
     settings = {}
     for key in ("stop_time", "step_size", "transient"):
         if key not in table:
             raise SweepError(f"{where} {key} is missing (a time in s)")
-        settings[key] = _number(table[key], f"{where} {key}")
+        settings[key] = check_number(table[key], f"{where} {key}")
     if not settings["stop_time"] > 0:
         raise SweepError(f"{where} stop_time = {settings['stop_time']} s must be positive")
     if not 0 < settings["step_size"] <= settings["stop_time"]:
@@ -177,23 +163,24 @@ def base_scenario_from_toml(table, md=None, where="[base]"):
         raise SweepError(f"{where} transient = {settings['transient']} s must be >= 0 and below "
                          f"stop_time = {settings['stop_time']} s")
     if "time_limit" in table:
-        settings["time_limit"] = _number(table["time_limit"], f"{where} time_limit")
+        settings["time_limit"] = check_number(table["time_limit"], f"{where} time_limit")
         if not settings["time_limit"] > 0:
             raise SweepError(f"{where} time_limit = {settings['time_limit']} s (wall clock per run) "
                              "must be positive")
     raw = table.get("start_values", {})
     if not isinstance(raw, dict):
         raise SweepError(f"{where} start_values must be a table (name = value)")
-    variables = _variables(md)
+    variables = variable_map(md)
     values = {}
     for name, value in raw.items():
-        var = _settable(variables, name, f"{where} start_values")
+        var = settable_variable(variables, name, f"{where} start_values")
         if isinstance(value, dict):
-            _check_keys(value, {"value": "", "unit": ""}, f"{where} start_values.{name}")
+            check_keys(value, {"value": "", "unit": ""}, f"{where} start_values.{name}")
             if "value" not in value:
                 raise SweepError(f"{where} start_values.{name} needs 'value' (and 'unit')")
-            factor, offset, _ = _unit(md, var, value.get("unit"), f"{where} start_values.{name}")
-            number = _number(value["value"], f"{where} start_values.{name}")
+            factor, offset, _ = unit_conversion(md, var, value.get("unit"),
+                                                f"{where} start_values.{name}")
+            number = check_number(value["value"], f"{where} start_values.{name}")
             values[name] = (number - offset) / factor
         else:
             values[name] = _scalar(var, value, f"{where} start_values.{name}")
@@ -303,9 +290,9 @@ def parse_sweep(data, package, path="<sweep>"):
     """Check a sweep file's dict (from :mod:`tomllib`) against the FMU in ``package``."""
     path = Path(path)
     md = unpacked_fmu(package).md
-    _check_keys(data, _TOP_KEYS, f"{path}:")
+    check_keys(data, _TOP_KEYS, f"{path}:")
     head = data.get("sweep", {})
-    _check_keys(head, _SWEEP_KEYS, f"{path}: [sweep]")
+    check_keys(head, _SWEEP_KEYS, f"{path}: [sweep]")
     combine = head.get("combine", "product")
     if combine not in ("product", "zip"):
         raise SweepError(f"{path}: [sweep] combine = {combine!r}: choose 'product' or 'zip'")
@@ -316,7 +303,7 @@ def parse_sweep(data, package, path="<sweep>"):
     axes_table = data.get("axes", {})
     if not isinstance(axes_table, dict):
         raise SweepError(f"{path}: [axes] must be a table (name = values)")
-    variables = _variables(md)
+    variables = variable_map(md)
     axes = [_axis(md, variables, name, spec, f"{path}: [axes] {name}")
             for name, spec in axes_table.items()]
     if combine == "zip" and len({len(a.values) for a in axes}) > 1:
@@ -330,12 +317,12 @@ def parse_sweep(data, package, path="<sweep>"):
 
 
 def _axis(md, variables, name, spec, where):
-    var = _settable(variables, name, where.rsplit(" ", 1)[0])
+    var = settable_variable(variables, name, where.rsplit(" ", 1)[0])
     unit = None
     if isinstance(spec, list):
         raw = spec
     elif isinstance(spec, dict):
-        _check_keys(spec, _AXIS_KEYS, where)
+        check_keys(spec, _AXIS_KEYS, where)
         unit = spec.get("unit")
         if "values" in spec:
             extra = [k for k in ("start", "stop", "num", "step", "scale") if k in spec]
@@ -359,8 +346,8 @@ def _axis(md, variables, name, spec, where):
         values = tuple(v if isinstance(v, str) else _item_name(var, v) for v in values)
         factor, offset, unit = 1.0, 0.0, ""
     else:
-        factor, offset, unit = _unit(md, var, unit, where)
-        values = tuple(_number(v, where) for v in raw)
+        factor, offset, unit = unit_conversion(md, var, unit, where)
+        values = tuple(check_number(v, where) for v in raw)
     if len(set(values)) != len(values):
         raise SweepError(f"{where}: repeated values {list(values)}")
     return Axis(name, values, unit, factor, offset)
@@ -371,7 +358,8 @@ def _range(spec, where):
         if key not in spec:
             raise SweepError(f"{where}: a range needs 'start', 'stop' and 'num' or 'step' "
                              f"('{key}' is missing)")
-    start, stop = _number(spec["start"], f"{where} start"), _number(spec["stop"], f"{where} stop")
+    start = check_number(spec["start"], f"{where} start")
+    stop = check_number(spec["stop"], f"{where} stop")
     scale = spec.get("scale", "linear")
     if scale not in ("linear", "log"):
         raise SweepError(f"{where}: scale = {scale!r}: choose 'linear' or 'log'")
@@ -390,7 +378,7 @@ def _range(spec, where):
     else:
         if scale == "log":
             raise SweepError(f"{where}: scale = 'log' needs 'num', not 'step'")
-        step = _number(spec["step"], f"{where} step")
+        step = check_number(spec["step"], f"{where} step")
         if step == 0 or (stop - start) / step < 0:
             raise SweepError(f"{where}: step = {step} does not lead from {start} to {stop}")
         count = int(math.floor((stop - start) / step + 1e-9)) + 1
@@ -402,11 +390,7 @@ def _range(spec, where):
 # ---------------------------------------------------------------------------
 # checks shared by the parsers
 
-def _variables(md):
-    return {v.name: v for v in md.modelVariables}
-
-
-def _settable(variables, name, where):
+def settable_variable(variables, name, where):
     var = variables.get(name)
     if var is None:
         import difflib
@@ -419,7 +403,7 @@ def _settable(variables, name, where):
     return var
 
 
-def _unit(md, var, unit, where):
+def unit_conversion(md, var, unit, where):
     """(factor, offset, unit name) of ``unit`` for ``var``: SI = (x - offset) / factor."""
     base = var.unit or (var.declaredType.unit if var.declaredType is not None else None) or ""
     if unit is None or unit == base:
@@ -437,7 +421,7 @@ def _unit(md, var, unit, where):
                      f"(choose {', '.join(repr(k) for k in known) or 'no unit'})")
 
 
-def _number(value, where):
+def check_number(value, where):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise SweepError(f"{where}: {value!r} is not a number")
     value = float(value)
@@ -455,7 +439,7 @@ def _scalar(var, value, where):
         if isinstance(value, bool):
             return value
         raise SweepError(f"{where}: {value!r} is not true or false")
-    return _number(value, where)
+    return check_number(value, where)
 
 
 def _item_name(var, value):
@@ -472,7 +456,7 @@ def _check_resolvable(md, values, where):
         raise SweepError(f"{where}: {exc}") from None
 
 
-def _check_keys(table, allowed, where):
+def check_keys(table, allowed, where):
     if not isinstance(table, dict):
         raise SweepError(f"{where} must be a table")
     for key in table:
@@ -481,84 +465,9 @@ def _check_keys(table, allowed, where):
 
 
 # ---------------------------------------------------------------------------
-# one point: the indices
-
-def point_indices(result, transient):
-    """The :data:`INDEX_COLUMNS` of one record (fields bit_speed, surface_speed, stuck,
-    optionally bit_bounce) after ``transient`` seconds (0 for a record of the window only)."""
-    ix = stick_slip_indices(result["time"], result["bit_speed"], result["surface_speed"],
-                            stuck=result["stuck"], transient=transient)
-    out = {"stuck_fraction": ix["stuck_fraction"], "severity": ix["severity"],
-           "utr": ix["utr"], "period": ix["period"], "peak_bit_speed": ix["max_bit_speed"],
-           "peak_ratio": ix["peak_ratio"], "min_bit_speed": ix["min_bit_speed"],
-           "mean_bit_speed": ix["mean_bit_speed"], "stick_onsets": ix["stick_onsets"]}
-    if "bit_bounce" in (result.dtype.names or ()):
-        t = result["time"]
-        keep = t >= t[0] + transient - 1e-9 * max(abs(t[-1] - t[0]), 1.0)
-        tk = t[keep]
-        out["bounce_fraction"] = float(_trapezoid(result["bit_bounce"][keep].astype(float), tk)
-                                       / (tk[-1] - tk[0]))
-    else:
-        out["bounce_fraction"] = float("nan")
-    return out
-
-
-def sweep_point(package, base, overrides):
-    """The task of one sweep point (runs in a worker): simulate, return the indices."""
-    result, _ = base.run(package, overrides, _SWEEP_OUTPUTS, window_only=True)
-    return point_indices(result, 0.0)
-
-
-# ---------------------------------------------------------------------------
-# the sweep
 
 def manifest(kind, spec, package, settings=None):
     """What a result directory must agree with to be resumed."""
     return {"kind": kind, "base": spec.base.to_json(), "settings": settings or {},
             "fmu_sha256": package.digest, "combine": spec.combine}
 
-
-def run_sweep(spec, out_dir, package=None, executor=None, progress=True, restart=False,
-              retry_failed=False, max_points=None):
-    """Simulate every point of ``spec`` and write ``out_dir/sweep.csv``.
-
-    Parameters
-    ----------
-    spec : SweepSpec
-    out_dir : path
-        Created if missing.  A ``sweep.csv`` already there (with its
-        ``sweep.json``) is resumed: its finished points ('ok' and 'failed')
-        are kept and not run again.
-    package : FmuPackage, optional
-        Default: the FMU at :func:`drillsim.fmu.default_fmu_path`.
-    executor : ExecutorSpec, optional
-        Where points run; default a local Dask cluster with one worker
-        process per CPU.  ``ExecutorSpec(workers=0)`` runs them in this process.
-    progress : bool
-        A tqdm progress bar on stderr.
-    restart : bool
-        Discard earlier results in ``out_dir`` instead of resuming.
-    retry_failed : bool
-        Run 'failed' points again.
-    max_points : int, optional
-        Stop after this many new points (to run a sweep in chunks).
-
-    Returns
-    -------
-    dict
-        'csv' (Path), 'points', 'done', 'ok', 'failed', 'error', 'other' (task
-        statuses such as 'below_range'), 'new' (points run by this call),
-        'where' (the executor), 'seconds' (wall time of this call),
-        'startup_seconds' (until the executor was ready), 'run_seconds' (from
-        then to the last result), 'points_per_minute' (new points / seconds) and
-        'run_points_per_minute' (new points / run_seconds).
-    """
-    package = package or FmuPackage.from_path(default_fmu_path())
-    axes = spec.axes
-    jobs = [Job(tuple(a.text(v) for a, v in zip(axes, p)), (spec.base, spec.start_values(axes, p)))
-            for p in spec.points()]
-    store = ResultStore(Path(out_dir) / "sweep.csv", [a.column for a in axes],
-                        INDEX_COLUMNS, manifest("sweep", spec, package))
-    return run_jobs(sweep_point, jobs, package, store, executor or ExecutorSpec(),
-                    progress=progress, restart=restart, retry_failed=retry_failed,
-                    max_points=max_points, desc=spec.title)

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fmu import SimulationError, SimulationTimeout, resolve_start_values
+from ..fmu import SimulationError, SimulationTimeout, resolve_start_values
 
 __all__ = ["FmuPackage", "unpacked_fmu", "run_fmu"]
 

@@ -51,9 +51,12 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .sweep import SweepError, _check_keys, _number, _settable, _unit, _variables, manifest
-from .sweep_exec import ExecutorSpec, Job, ResultStore, run_jobs
-from .sweep_worker import FmuPackage
+from ..fmu import variable_map
+from .spec import (SweepError, check_keys, check_number, manifest, settable_variable,
+                   unit_conversion)
+from .executor import ExecutorSpec, Job, run_jobs
+from .store import ResultStore
+from .worker import FmuPackage
 
 __all__ = ["CriticalSpeedSettings", "critical_speed_settings", "critical_point", "sticks",
            "run_critical_speed", "read_critical_speed", "plot_interaction", "plot_surface",
@@ -79,11 +82,11 @@ def critical_speed_settings(spec):
     table = spec.tables.get("critical_speed")
     if table is None:
         raise SweepError(f"{where} is missing (parameter, unit, low, high, tolerance)")
-    _check_keys(table, _KEYS, where)
+    check_keys(table, _KEYS, where)
     md = spec.md
-    variables = _variables(md)
+    variables = variable_map(md)
     name = table.get("parameter", "drive_speed")
-    var = _settable(variables, name, where)
+    var = settable_variable(variables, name, where)
     if var.type != "Real":
         raise SweepError(f"{where} parameter {name} is a {var.type}; bisection needs a Real")
     if any(a.name == name for a in spec.axes):
@@ -93,24 +96,24 @@ def critical_speed_settings(spec):
         raise SweepError(f"{spec.path}: [base.start_values] must state initial_state (e.g. "
                          "\"rest\"): the critical speed depends on where the runs start")
     unit = table.get("unit", var.displayUnit or var.unit or "")
-    factor, offset, unit = _unit(md, var, unit, where)
+    factor, offset, unit = unit_conversion(md, var, unit, where)
     values = {}
     for key in ("low", "high", "tolerance"):
         if key not in table:
             raise SweepError(f"{where} {key} is missing (in {unit or 'the unit of ' + name})")
-        values[key] = _number(table[key], f"{where} {key}")
+        values[key] = check_number(table[key], f"{where} {key}")
     if not values["low"] < values["high"]:
         raise SweepError(f"{where} low = {values['low']} must be below high = {values['high']}")
     if not values["tolerance"] > 0:
         raise SweepError(f"{where} tolerance = {values['tolerance']} must be positive")
-    threshold = _number(table.get("stuck_threshold", 0.0), f"{where} stuck_threshold")
+    threshold = check_number(table.get("stuck_threshold", 0.0), f"{where} stuck_threshold")
     if not 0 <= threshold < 1:
         raise SweepError(f"{where} stuck_threshold = {threshold} must be in [0, 1)")
     scan = table.get("scan", 0)
     if isinstance(scan, bool) or not isinstance(scan, int) or scan < 0 or scan == 1:
         raise SweepError(f"{where} scan = {scan!r} must be 0 (bisection only) or an integer >= 2")
     plots = table.get("plots", {})
-    _check_keys(plots, _PLOT_KEYS, f"{where}.plots")
+    check_keys(plots, _PLOT_KEYS, f"{where}.plots")
     surfaces = plots.get("surfaces")
     numeric = [a.name for a in spec.axes if not isinstance(a.values[0], str)]
     if surfaces is None:
@@ -161,7 +164,7 @@ def sticks(package, base, overrides, settings, value):
         result, info = base.run(package, point, ["stuck"], window_only=True,
                                 stop_when_true=("stuck", base.window_start()))
         return bool(info["stopped_early"])
-    from .indices import stick_slip_indices
+    from ..indices import stick_slip_indices
     result, _ = base.run(package, point, ["bit_speed", "stuck"], window_only=True)
     ix = stick_slip_indices(result["time"], result["bit_speed"], stuck=result["stuck"])
     return ix["stuck_fraction"] > settings["stuck_threshold"]
@@ -225,16 +228,16 @@ def run_critical_speed(spec, out_dir, package=None, executor=None, progress=True
                        retry_failed=False, max_points=None, plots=True):
     """Find the critical value for every combination of ``spec``'s axes; write CSV and plots.
 
-    Parameters as for :func:`drillsim.sweep.run_sweep`; ``plots`` draws the
+    Parameters as for :func:`drillsim.sweeps.sweep.run_sweep`; ``plots`` draws the
     interaction and surface plots when every combination is done.
 
     Returns
     -------
     dict
-        The summary of :func:`drillsim.sweep.run_sweep` plus 'plots' (list of Paths)
+        The summary of :func:`drillsim.sweeps.sweep.run_sweep` plus 'plots' (list of Paths)
         and 'settings'.
     """
-    from .fmu import default_fmu_path
+    from ..fmu import default_fmu_path
     package = package or FmuPackage.from_path(default_fmu_path())
     settings = critical_speed_settings(spec)
     axes = spec.axes
