@@ -46,11 +46,11 @@ demo: fmu
 	$(VENV)/bin/drillsim demo --out out/demo
 
 test: fmu
-	PYTHONPATH=python-harness $(PY) -m pytest tests python-harness/tests -q -m "not slow" --durations=10
+	PYTHONPATH=python-harness $(PY) -m pytest tests -q -m "not slow" --durations=10
 
 # the slow suite: valgrind/ASan (check-memory), optional importers built from source
 test-slow: fmu
-	PYTHONPATH=python-harness $(PY) -m pytest tests python-harness/tests -q -m slow
+	PYTHONPATH=python-harness $(PY) -m pytest tests -q -m slow
 
 # Memory checks (tests/memcheck/memcheck_driver.c): every model through instantiate,
 # stick-slip steps, FMU state save/restore/serialize, reset, error paths and free.

@@ -13,7 +13,7 @@ into _build/bench/ as run_bench.py does) for
 
 and in fmpy (a Python doStep loop), and against a scipy solve_ivp (BDF, analytic
 Jacobian) run of the same linear-plus-bit-law system (the axial and torsional
-families of tests/fe_reference.py with the thesis law and the WOB on the bit).
+families of tests/support/fe_reference.py with the thesis law and the WOB on the bit).
 Targets: full >= 20x real time, reduced >= 300x.  Medians over --repeat runs
 (the machine is shared: load drifts hit all alike).  Prints one JSON document.
 """
@@ -32,7 +32,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 BUILD = ROOT / "_build" / "bench"
-sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tests" / "support"))
 
 RPM = 2 * math.pi / 60
 VR = {"model": 1, "initial_state": 3, "friction_law": 4, "pipe_length": 10, "pipe_id": 12, "collar_length": 13,

@@ -6,7 +6,7 @@ speed mode, 60 RPM), 100 s simulated at 1 ms communication steps, run by
 
   (a) bench/fmu_driver.c - a lean C importer that times every fmi2DoStep,
   (b) fmpy.simulate_fmu  - the Python importer users script with,
-  (c) tests/reference_dlpm.py - the numpy reference implementation.
+  (c) tests/support/reference_dlpm.py - the numpy reference implementation.
 
 The repeats of (a), (b), (c) are interleaved so that the machine's load
 drifts alike for all of them; every timing is the median over the repeats.
@@ -58,7 +58,7 @@ def parse_args():
     p.add_argument("--fmu-dir", type=Path, default=ROOT / "_build" / "fmu",
                    help="unzipped FMU for the C driver (default: %(default)s)")
     p.add_argument("--reference", type=Path,
-                   default=ROOT / "tests" / "reference_dlpm.py",
+                   default=ROOT / "tests" / "support" / "reference_dlpm.py",
                    help="numpy reference module (default: %(default)s)")
     p.add_argument("--stop", type=float, default=100.0, help="simulated time [s]")
     p.add_argument("--step", type=float, default=0.001,

@@ -1,6 +1,12 @@
 """pytest configuration shared by the suite."""
 
+import sys
+from pathlib import Path
+
 import pytest
+
+# the suite's helpers (FMU sessions, references, cases) import by module name
+sys.path.insert(0, str(Path(__file__).resolve().parent / "support"))
 
 
 def pytest_configure(config):

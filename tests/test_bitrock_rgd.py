@@ -1,7 +1,7 @@
 """Richard-Germay-Detournay bit-rock law (bit_rock_law = rgd) on the lumped model
 with the Aarsnes-Detournay dimensional case (lumped_cases.RGD_CASE), against the
 law's closed-form steady relations and a linear stability analysis of the steady
-state (tests/rgd_stability.py: characteristic equation of the delay equations,
+state (tests/support/rgd_stability.py: characteristic equation of the delay equations,
 roots counted by the argument principle; written from the law, not from the C)."""
 
 import math

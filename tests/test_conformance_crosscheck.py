@@ -3,7 +3,7 @@ cases in build/crosscheck/cases.json): the layout and files pass fmpy's checks o
 an exported cross-check FMU (fmpy.cross_check.validate_vendor_repo.validate_test_fmu),
 an importer that knows nothing but the package reproduces <M>_ref.csv within
 fmpy's cross-check result validation (fmpy.cross_check.validate_result), and where
-an independent reference exists (the numpy DLPM of tests/reference_dlpm.py) it
+an independent reference exists (the numpy DLPM of tests/support/reference_dlpm.py) it
 passes the same validation against <M>_ref.csv."""
 
 import json
@@ -117,7 +117,7 @@ def test_step_by_step_session_of_the_package_passes_the_result_validation(packag
 
 
 def test_dlpm_reference_result_agrees_with_the_independent_numpy_dlpm(package):
-    """The reference itself is physics: tests/reference_dlpm.py (characteristic grid,
+    """The reference itself is physics: tests/support/reference_dlpm.py (characteristic grid,
     no CVODE) with the _in.csv inputs passes the validation against <M>_ref.csv."""
     case = next(c for c in CASES if c["model"] == "dlpm")
     assert case["independent_reference"] == "reference_dlpm"

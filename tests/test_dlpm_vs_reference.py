@@ -1,4 +1,4 @@
-"""The FMU's DLPM against the independent numpy reference (tests/reference_dlpm.py:
+"""The FMU's DLPM against the independent numpy reference (tests/support/reference_dlpm.py:
 a characteristic grid with explicit Karnopp handling, no CVODE, no event location).
 
 Stick-slip on a 2 km string is sensitive: two correct solvers stay together for

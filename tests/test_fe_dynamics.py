@@ -104,7 +104,7 @@ def test_stick_slip_vanishes_between_150_and_250_rpm():
 
 
 def test_torsional_response_matches_the_independent_scipy_chain():
-    """tests/fe_reference.py: the torsional chain of Appendix B under the thesis
+    """tests/support/fe_reference.py: the torsional chain of Appendix B under the thesis
     bit law, integrated by scipy's DOP853 at 1e-10; the torsion family is exactly
     decoupled from the rest of the linear model, so the FMU's bit speed must
     follow it (first 3 s at 100 RPM, within 2e-3 rad/s at rel_tolerance 1e-6)."""

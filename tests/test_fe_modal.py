@@ -1,6 +1,6 @@
 """FE model (model = fe): natural frequencies, mesh, boundary conditions and static
 deflection, each against the thesis' published numbers (Bashmal 2004, Tables
-5-2, 5-3, 5-9), the independent scipy reference (tests/fe_reference.py), the
+5-2, 5-3, 5-9), the independent scipy reference (tests/support/fe_reference.py), the
 DLPM line model's exact frequencies, or the spectrum of a ringing test."""
 
 import math
@@ -58,7 +58,7 @@ def test_frequencies_of_string_a_match_thesis_table_5_3():
 
 
 def test_frequencies_match_the_independent_scipy_reference():
-    """tests/fe_reference.py (thesis Appendix B in closed form, scipy.linalg.eigh
+    """tests/support/fe_reference.py (thesis Appendix B in closed form, scipy.linalg.eigh
     and eig): torsional, axial, and bending at 0 rpm and 1000 rpm."""
     p = ref.STRING_A
     for rpm in (0.0, 1000.0):

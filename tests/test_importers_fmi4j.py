@@ -1,6 +1,6 @@
 """FMI4j (info.laht.fmi4j:fmi-import 0.38.0 from Maven Central, JNI over the FMI 2.0
 C API) steps the FMU through a stick-slip run with changing inputs; the result
-equals fmpy's bit for bit when fmpy makes the same calls (tests/importer_reference.py).
+equals fmpy's bit for bit when fmpy makes the same calls (tests/support/importer_reference.py).
 The Java stepper is tests/importers/fmi4j (built by `make importers`, or here)."""
 
 import subprocess

@@ -1,7 +1,7 @@
 """libcosim (libcosimpy 0.0.6 from PyPI: the Open Simulation Platform's co-simulation
 library, its own FMI loader, C++) steps the FMU through a stick-slip run, the inputs
 changed by its override manipulator before every step; the result equals fmpy's bit
-for bit when fmpy makes the same calls (tests/importer_reference.py).
+for bit when fmpy makes the same calls (tests/support/importer_reference.py).
 
 libcosim keeps time in integer nanoseconds: it steps from t_k = k dt / 1e9 with
 h = t_(k+1) - t_k, which differs from 0.001 in the last bits, and the FMU integrates

@@ -1,7 +1,7 @@
-"""Tests of the numpy DLPM reference itself (tests/reference_dlpm.py).
+"""Tests of the numpy DLPM reference itself (tests/support/reference_dlpm.py).
 
 Each test measures a physical claim against an independent source: a closed
-form (tests/closed_form.py), an energy balance, or the expected behaviour
+form (tests/support/closed_form.py), an energy balance, or the expected behaviour
 stated in design/physics.md ("Reference string B", DLPM paper section 4).
 String B is the default parameter set; rates are in rad/s.
 """

@@ -10,7 +10,7 @@ import pytest
 try:
     from drillsim.indices import stick_slip_indices
 except ImportError:  # not installed: use the source tree
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python-harness"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python-harness"))
     from drillsim.indices import stick_slip_indices
 
 DT = 1e-3  # s

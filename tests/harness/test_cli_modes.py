@@ -1,6 +1,6 @@
 """``drillsim modes``: natural frequencies and mode shapes.
 
-Oracles: tests/closed_form.py's separately written root finder for the
+Oracles: tests/support/closed_form.py's separately written root finder for the
 frequencies; for the shapes, the closed form sin(omega x / c) of a single
 pipe, and the orthogonality of distinct modes in the kinetic-energy inner
 product (integral of rho J_p phi_i phi_j dx + J_bha phi_i(L) phi_j(L) = 0),

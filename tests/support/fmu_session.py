@@ -15,7 +15,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 
 import os
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 # DRILLSIM_FMU names another build (as for the drillsim harness)
 FMU_PATH = Path(os.environ.get("DRILLSIM_FMU", ROOT / "dist" / "Drillstring.fmu"))
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from fmu_session import FMU_PATH
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 HARNESS = ROOT / "python-harness"
 
 # 6 short points: 3 speeds x 2 decay factors, one of which the FMU rejects
