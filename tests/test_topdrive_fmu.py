@@ -18,7 +18,8 @@ from fmpy.validation import validate_fmu
 
 from drillsim import components as c
 from drillsim.fmu import SimulationError
-from drillsim.master import FmuSlave, initial_values, simulate_system
+from drillsim.instance import FmuInstance
+from drillsim.master import initial_values, simulate_system
 from drillsim.scenario import load_scenario
 from drillsim.topdrive_fmu import FmuTopDrive, default_topdrive_path, fmu_parameters
 from harness_cli import EXAMPLES
@@ -58,11 +59,11 @@ def test_calculated_parameters_are_the_referred_inertia_and_the_table_torque_lim
 
 def test_a_bad_gear_ratio_is_an_error_naming_it():
     with pytest.raises(SimulationError, match=r"gear_ratio = 0: must be > 0"):
-        FmuSlave({"gear_ratio": 0.0}, fmu=FMU)
+        FmuInstance.open({"gear_ratio": 0.0}, fmu=FMU)
 
 
 def test_motor_torque_ramps_at_its_rate_limit_and_saturates():
-    with FmuSlave({"controller": "constant_torque", "constant_torque": 80e3}, fmu=FMU) as s:
+    with FmuInstance.open({"controller": "constant_torque", "constant_torque": 80e3}, fmu=FMU) as s:
         motor = []
         for k in range(300):
             s.do_step(k * 1e-3, 1e-3)
@@ -92,7 +93,7 @@ def test_each_controller_steps_like_its_python_class(kind):
     inputs0 = {"speed_setpoint": 2 * math.pi, "surface_speed": speed[0], "surface_torque": torque[0]}
     start = {**fmu_parameters(py), **inputs0}
     py_out = [py.reset(0.0, inputs0)]
-    with FmuSlave(start, fmu=FMU) as s:
+    with FmuInstance.open(start, fmu=FMU) as s:
         names = list(c.TopDrive.outputs)
         fmu_out = [s.get_values(names)]
         for k in range(1, 2000):
@@ -110,7 +111,7 @@ def test_each_controller_steps_like_its_python_class(kind):
 
 
 def test_fmu_state_replays_bit_for_bit():
-    with FmuSlave({"controller": "z_torque"}, fmu=FMU) as s:
+    with FmuInstance.open({"controller": "z_torque"}, fmu=FMU) as s:
         def run(k0, k1):
             out = []
             for k in range(k0, k1):

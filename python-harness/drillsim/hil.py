@@ -216,7 +216,8 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
         lateness, rtt (NaN when missed), work [s], missed (bool)) and the
         summary figures (see :func:`format_report`).
     """
-    from .master import FmuSlave, Recorder, prepare
+    from .instance import FmuInstance
+    from .master import Recorder, prepare
 
     if scenario.controller_type == "prescribed_speed":
         raise ValueError("hil needs a controller in front of a drive; prescribed_speed has none")
@@ -245,7 +246,7 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
             pass
     notes.append("round trip from kernel arrival stamps" if stamped else
                  "round trip up to when the simulator reads the reply")
-    slave = FmuSlave(plan["start_values"], fmu=fmu)
+    slave = FmuInstance.open(plan["start_values"], fmu=fmu)
     try:
         feedback = slave.real_port(["surface_speed", "surface_torque", "bit_speed"])
         drive_port = slave.real_port(["drive_torque", "wob_setpoint", "mud_torque"])

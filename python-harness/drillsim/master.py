@@ -18,7 +18,6 @@ Every row of the result holds the FMU outputs at t_k and the inputs applied
 from t_k (the last row: the inputs that would be applied next).
 """
 
-import ctypes
 import gc
 import math
 import os
@@ -26,9 +25,10 @@ import os
 import numpy as np
 
 from .components import UNITS as SIGNAL_UNITS
-from .fmu import SimulationError, fmu_file, model_description, resolve_start_values, units
+from .fmu import model_description, units
+from .instance import FmuInstance
 
-__all__ = ["FmuSlave", "Recorder", "prepare", "simulate_system", "initial_values", "result_units",
+__all__ = ["Recorder", "prepare", "simulate_system", "initial_values", "result_units",
            "HARNESS_SIGNALS"]
 
 #: Harness signals recorded next to the FMU variables.
@@ -37,144 +37,10 @@ HARNESS_SIGNALS = ("speed_setpoint", "flow_rate", "torque_command", "motor_torqu
 _FEEDBACK = ("surface_speed", "surface_torque", "bit_speed")
 
 
-class FmuSlave:
-    """One Drillstring (or TopDrive) FMU instance for a master loop, with fast I/O.
-
-    Parameters
-    ----------
-    start_values : dict
-        name -> value (enumerations by item name), set before initialization.
-    fmu : path, optional
-        FMU file (default :func:`drillsim.fmu.default_fmu_path`).
-    start_time : float, s
-    name : str
-        Instance name.
-    """
-
-    def __init__(self, start_values=None, fmu=None, start_time=0.0, name="drillstring"):
-        from fmpy import extract
-        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
-        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
-
-        self.path = fmu_file(fmu)
-        self.md = model_description(self.path)
-        self.variables = {v.name: v for v in self.md.modelVariables}
-        values = resolve_start_values(self.md, start_values)
-        self.messages = []
-
-        def logger(env, instance, status, category, message):
-            text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
-            self.messages.append((int(status), text))
-
-        self._libc = ctypes.CDLL(None)
-        self._libc.calloc.restype = ctypes.c_void_p
-        self._libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-        self._libc.free.argtypes = [ctypes.c_void_p]
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(self._libc.calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(self._libc.free)
-        self.unzipdir = extract(str(self.path))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-        self._freed = True
-        try:
-            self.fmu.instantiate(callbacks=self._callbacks)
-            self._freed = False
-            self.fmu.setupExperiment(startTime=start_time)
-            self.set_values(values)
-            self.fmu.enterInitializationMode()
-            self.fmu.exitInitializationMode()
-        except Exception as exc:
-            self.close()
-            raise self.error(exc) from exc
-        self.time = start_time
-
-    def error(self, exc):
-        """A SimulationError with the FMU's error messages."""
-        messages = [text for status, text in self.messages if status >= 1]
-        detail = ("\n  FMU log: " + "\n  FMU log: ".join(messages)) if messages else ""
-        return SimulationError(f"{self.path.name}: {exc}{detail}")
-
-    def set_values(self, values):
-        for name, value in values.items():
-            v = self.variables[name]
-            vr = [v.valueReference]
-            if v.type == "Real":
-                self.fmu.setReal(vr, [float(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean(vr, [bool(value)])
-            else:
-                self.fmu.setInteger(vr, [int(value)])
-
-    def get_values(self, names):
-        """dict name -> value (Real float, Boolean bool, Integer/Enumeration int)."""
-        out = {}
-        for name in names:
-            v = self.variables[name]
-            vr = [v.valueReference]
-            if v.type == "Real":
-                out[name] = self.fmu.getReal(vr)[0]
-            elif v.type == "Boolean":
-                out[name] = bool(self.fmu.getBoolean(vr)[0])
-            else:
-                out[name] = self.fmu.getInteger(vr)[0]
-        return out
-
-    def real_port(self, names):
-        """(vr array, value array, n) for repeated fmi2GetReal/SetReal of ``names``."""
-        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
-        for n in names:
-            if self.variables[n].type != "Real":
-                raise ValueError(f"{n} is not a Real variable")
-        vrs = (fmi2ValueReference * len(names))(*[self.variables[n].valueReference for n in names])
-        return vrs, (fmi2Real * len(names))(), len(names)
-
-    def bool_port(self, names):
-        from fmpy.fmi2 import fmi2Boolean, fmi2ValueReference
-        vrs = (fmi2ValueReference * len(names))(*[self.variables[n].valueReference for n in names])
-        return vrs, (fmi2Boolean * len(names))(), len(names)
-
-    def read(self, port):
-        vrs, values, n = port
-        self.fmu.fmi2GetReal(self.fmu.component, vrs, n, values)
-        return values
-
-    def read_bool(self, port):
-        vrs, values, n = port
-        self.fmu.fmi2GetBoolean(self.fmu.component, vrs, n, values)
-        return values
-
-    def write(self, port):
-        vrs, values, n = port
-        self.fmu.fmi2SetReal(self.fmu.component, vrs, n, values)
-
-    def do_step(self, t, h):
-        self.fmu.fmi2DoStep(self.fmu.component, t, h, 1)
-        self.time = t + h
-
-    def close(self):
-        import shutil
-        if not self._freed:
-            try:
-                self.fmu.terminate()
-            except Exception:
-                pass
-            self.fmu.freeInstance()
-            self._freed = True
-        shutil.rmtree(self.unzipdir, ignore_errors=True)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-
 def initial_values(start_values, names, fmu=None):
     """Values of ``names`` after initialization (calculated parameters, initial
     outputs, parameters at their defaults) for the given start values."""
-    with FmuSlave(start_values, fmu=fmu, name="probe") as s:
+    with FmuInstance.open(start_values, fmu=fmu, name="probe") as s:
         return s.get_values(names)
 
 
@@ -230,7 +96,7 @@ def simulate_system(start_values, stop_time, step_size=1e-3, topdrive=None, mud=
     """
     plan = prepare(start_values, stop_time, step_size, topdrive, schedule, output_interval, fmu,
                    start_time)
-    slave = FmuSlave(plan["start_values"], fmu=fmu, start_time=start_time)
+    slave = FmuInstance.open(plan["start_values"], fmu=fmu, start_time=start_time)
     try:
         return _loop(slave, plan, topdrive, mud, progress)
     finally:

@@ -88,11 +88,11 @@ class FmuTopDrive:
         return {"drive_inertia": self.inertia, "drive_damping": self.damping}
 
     def reset(self, t0, inputs):
-        from .master import FmuSlave
+        from .instance import FmuInstance
         self.close()
         start = dict(self.parameters)
         start.update({k: inputs[k] for k in self.inputs if k in inputs})
-        self.slave = FmuSlave(start, fmu=self.path, start_time=t0, name="topdrive")
+        self.slave = FmuInstance.open(start, fmu=self.path, start_time=t0, name="topdrive")
         self._in = self.slave.real_port(list(self.inputs))
         self._out = self.slave.real_port(list(self.outputs))
         return self._read()

@@ -1,28 +1,23 @@
 """Drive the Drillstring FMU through fmpy's FMI 2.0 wrapper, call by call.
 
 Tests use this instead of ``fmpy.simulate_fmu`` when they need the log messages,
-the status of single calls, or inputs that change between steps.
+the status of single calls, or inputs that change between steps.  The instance
+is drillsim's :class:`drillsim.instance.FmuInstance`, on one unzipped copy of
+the FMU per test session.
 """
 
-import ctypes
+import os
 from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
-import os
+from drillsim.instance import FmuInstance
 
 ROOT = Path(__file__).resolve().parents[2]
 # DRILLSIM_FMU names another build (as for the drillsim harness)
 FMU_PATH = Path(os.environ.get("DRILLSIM_FMU", ROOT / "dist" / "Drillstring.fmu"))
-
-_libc = ctypes.CDLL(None)
-_libc.calloc.restype = ctypes.c_void_p
-_libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-_libc.free.argtypes = [ctypes.c_void_p]
 
 _unzipped = {}
 
@@ -38,52 +33,18 @@ def unzipped_fmu(path=FMU_PATH):
 OUTPUTS = ["bit_speed", "surface_speed", "surface_torque", "tob", "wob", "bit_angle", "twist", "stuck"]
 
 
-class Drillstring:
+class Drillstring(FmuInstance):
     """One FMU instance.  ``start`` values by variable name; enumerations by item name or value."""
 
     def __init__(self, path=FMU_PATH, name="drillstring", initialize=True, logging=True, **start):
-        self.md, self.dir = unzipped_fmu(path)
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.enums = {t.name: {i.name: int(i.value) for i in t.items} for t in self.md.typeDefinitions}
-        self.messages = []
-
-        def logger(env, instance, status, category, message):
-            self.messages.append((status, category.decode(), message.decode()))
-
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_libc.free)
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir, modelIdentifier="Drillstring",
-                             instanceName=name)
-        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=logging)
-        self.time = 0.0
-        self.freed = False
-        self.fmu.setupExperiment(startTime=0.0)
-        self.set(**start)
-        if initialize:
-            self.initialize()
-
-    def initialize(self):
-        self.fmu.enterInitializationMode()
-        self.fmu.exitInitializationMode()
-
-    def _value(self, name, value):
-        v = self.vars[name]
-        if v.type == "Enumeration" and isinstance(value, str):
-            return self.enums[v.declaredType.name][value]
-        return value
+        md, unzipdir = unzipped_fmu(path)
+        super().__init__(md, unzipdir, name=name)
+        self.dir = self.unzipdir
+        self.vars = self.variables
+        self.start(start, 0.0, logging_on=logging, initialize=initialize)
 
     def set(self, **values):
-        for name, value in values.items():
-            v = self.vars[name]
-            value = self._value(name, value)
-            if v.type == "Real":
-                self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
-            else:
-                self.fmu.setInteger([v.valueReference], [int(value)])
+        self.set_values(values)
 
     def get(self, *names):
         out = []
@@ -133,19 +94,12 @@ class Drillstring:
             result[name] = rows_b[:, i].astype(bool)
         return result
 
-    def errors(self):
-        return [m for s, c, m in self.messages if c == "logStatusError"]
+    @property
+    def freed(self):
+        return not self.instantiated
 
     def free(self):
-        if not self.freed:
-            self.fmu.freeInstance()
-            self.freed = True
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.free()
+        self.close()
 
 
 def expect_error(call, *args, **kwargs):

@@ -30,7 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fmu import SimulationError, SimulationTimeout, resolve_start_values
+from ..fmu import SimulationTimeout, resolve_start_values
+from ..instance import FmuInstance
 
 __all__ = ["FmuPackage", "unpacked_fmu", "run_fmu"]
 
@@ -197,60 +198,29 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
 
     # the communication points, exactly as fmpy's simulateCS computes them
     n_max = int(math.ceil((stop_time - start_time) / step_size - 1e-9)) + 1
-    log = []
-
-    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
-                           fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE)
-    from fmpy import calloc, free
-
-    def logger(env, instance, status, category, message):
-        log.append((int(status), message.decode("utf-8", "replace") if message else ""))
-
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-
-    fmu = FMU2Slave(guid=u.md.guid, unzipDirectory=u.dir, modelIdentifier=u.identifier,
-                    instanceName="sweep")
+    instance = FmuInstance(u.md, u.dir, name="sweep")
+    dll = instance.fmu.dll
     vp, sz, dbl = ctypes.c_void_p, ctypes.c_size_t, ctypes.c_double
-    do_step = _raw(fmu.dll, "fmi2DoStep", [vp, dbl, dbl, ctypes.c_int])
-    get_real = _raw(fmu.dll, "fmi2GetReal", [vp, vp, sz, vp])
-    get_bool = _raw(fmu.dll, "fmi2GetBoolean", [vp, vp, sz, vp])
+    do_step = _raw(dll, "fmi2DoStep", [vp, dbl, dbl, ctypes.c_int])
+    get_real = _raw(dll, "fmi2GetReal", [vp, vp, sz, vp])
+    get_bool = _raw(dll, "fmi2GetBoolean", [vp, vp, sz, vp])
 
     def fail(text):
-        errors = [m for s, m in log if s > _FMI2_WARNING] or [m for _, m in log[-5:]]
-        detail = ("\n  FMU log: " + "\n  FMU log: ".join(errors)) if errors else ""
-        return SimulationError(f"{text}{detail}")
+        return instance.error(text, min_status=_FMI2_WARNING + 1, fallback=5)
 
     def failed_call(call, status):
         label = _STATUS[status] if 0 <= status < len(_STATUS) else "illegal return code"
         return fail(f"{call} failed with status {status} ({label})")
 
-    instantiated = False
     try:
         try:
-            fmu.instantiate(callbacks=callbacks, loggingOn=False)
-            instantiated = True
-            fmu.setupExperiment(tolerance=None, startTime=start_time, stopTime=stop_time)
             # the order of fmpy's apply_start_values: modelDescription order
-            for v in u.md.modelVariables:
-                if v.name in values:
-                    value = values[v.name]
-                    if v.type == "Enumeration":
-                        fmu.setInteger([v.valueReference], [int(value)])
-                    elif v.type == "Boolean":
-                        fmu.setBoolean([v.valueReference], [bool(value)])
-                    elif v.type == "Integer":
-                        fmu.setInteger([v.valueReference], [int(value)])
-                    else:
-                        fmu.setReal([v.valueReference], [float(value)])
-            fmu.enterInitializationMode()
-            fmu.exitInitializationMode()
+            ordered = {v.name: values[v.name] for v in u.md.modelVariables if v.name in values}
+            instance.start(ordered, start_time, stop_time=stop_time)
         except Exception as exc:  # fmpy's FMICallException names the call and its status
             raise fail(str(exc).rstrip(".")) from exc
 
-        comp = fmu.component
+        comp = instance.fmu.component
         times = np.empty(n_max)
         reals = np.full((n_max, max(len(real_vr), 1)), np.nan)
         bools = np.zeros((n_max, max(len(bool_vr), 1)), dtype=np.int32)
@@ -289,13 +259,11 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
                 raise SimulationTimeout(f"the run exceeded its time_limit of {time_limit:g} s of wall clock "
                                         f"at t = {time:g} s of stop_time = {stop_time:g} s")
         try:
-            fmu.terminate()
+            instance.fmu.terminate()
         except Exception as exc:
             raise fail(str(exc).rstrip(".")) from exc
     finally:
-        if instantiated:
-            fmu.fmi2FreeInstance(fmu.component)
-        fmu.freeLibrary()
+        instance.close()
 
     count = m
     dtype = [("time", np.float64)] + [(name, np.float64) for name, _ in real_vr] + \
