@@ -32,7 +32,7 @@ import math
 
 __all__ = ["UNITS", "Drive", "ConstantTorque", "PIController", "ZTorque", "TopDrive",
            "NoMud", "BinghamMud", "pipe_impedance", "stiff_pi_gains", "soft_torque_gains",
-           "reflection_coefficient", "CONTROLLER_TYPES"]
+           "reflection_coefficient"]
 
 #: Units of the harness signals (FMU variables carry theirs in modelDescription.xml).
 UNITS = {
@@ -300,10 +300,6 @@ class ZTorque(PIController):
         return {"kp": self.kp, "ki": self.ki, "impedance": self.z,
                 "torque_highpass": self.torque_highpass,
                 "min_speed_fraction": self.min_speed_fraction}
-
-
-#: Controller types of a scenario's [controller] table.
-CONTROLLER_TYPES = ("prescribed_speed", "constant_torque", "stiff_pi", "soft_torque", "z_torque")
 
 
 class TopDrive:

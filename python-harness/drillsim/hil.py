@@ -37,7 +37,6 @@ work per step.
 
 import gc
 import json
-import math
 import os
 import socket
 import struct
@@ -47,6 +46,8 @@ from pathlib import Path
 from urllib.parse import urlparse
 
 import numpy as np
+
+from .controllers import controller_config, controller_from_config
 
 __all__ = ["HELLO", "READY", "MEASUREMENT", "COMMAND", "BYE", "controller_config",
            "controller_from_config", "serve_controller", "run_hil", "format_report", "add_cli"]
@@ -65,35 +66,6 @@ _TIMESPEC = struct.Struct("@qq")
 
 
 # ---- the controller side --------------------------------------------------------------
-
-def controller_config(controller):
-    """The JSON-able description of a drillsim controller, for HELLO."""
-    from .components import ConstantTorque, PIController, ZTorque
-    if isinstance(controller, ConstantTorque):
-        return {"type": "constant_torque", "torque": controller.torque}
-    if isinstance(controller, ZTorque):
-        return {"type": "z_torque", **controller.parameters(),
-                "integral_limit": controller.integral_limit}
-    if isinstance(controller, PIController):
-        return {"type": controller.kind, **controller.parameters(),
-                "integral_limit": controller.integral_limit}
-    raise ValueError(f"no HIL description for {type(controller).__name__}")
-
-
-def controller_from_config(config):
-    """A drillsim controller from a HELLO 'controller' description."""
-    from .components import ConstantTorque, PIController, ZTorque
-    kind = config["type"]
-    limit = config.get("integral_limit", math.inf)
-    if kind == "constant_torque":
-        return ConstantTorque(config["torque"])
-    if kind == "z_torque":
-        return ZTorque(config["kp"], config["ki"], config["impedance"], config["torque_highpass"],
-                       config["min_speed_fraction"], integral_limit=limit)
-    if kind in ("stiff_pi", "soft_torque", "pi"):
-        return PIController(config["kp"], config["ki"], kind, integral_limit=limit)
-    raise ValueError(f"unknown controller type {kind!r}")
-
 
 def serve_controller(port=0, host="127.0.0.1", once=True, announce=print, make=None):
     """Serve HIL sessions: the example controller process (examples/udp_controller.py).

@@ -52,6 +52,7 @@ import tomllib
 from pathlib import Path
 
 from . import components as comp
+from . import controllers
 from .schedule import Schedule
 
 __all__ = ["ScenarioError", "Scenario", "load_scenario", "parse_scenario", "run_scenario",
@@ -72,14 +73,8 @@ BIT_KEYS = ("law", "mu_static", "mu_coulomb", "stribeck_decay", "karnopp_band",
             "depth_of_cut_amplitude")
 DRIVE_KEYS = ("gear_ratio", "motor_inertia", "table_inertia", "damping", "motor_torque_limit",
               "motor_torque_rate_limit")
-CONTROLLER_KEYS = {
-    "prescribed_speed": (),
-    "constant_torque": ("torque",),
-    "stiff_pi": ("kp", "ki"),
-    "soft_torque": ("kp", "ki", "stick_slip_frequency"),
-    "z_torque": ("kp", "ki", "impedance", "torque_highpass", "min_speed_fraction"),
-}
-CONTROLLER_ALIASES = {"soft_speed": "soft_torque"}
+CONTROLLER_KEYS = controllers.scenario_keys()
+CONTROLLER_ALIASES = controllers.SCENARIO_ALIASES
 AUTO_KEYS = ("kp", "ki", "stick_slip_frequency", "impedance")
 MUD_KEYS = {"none": (), "bingham": ("yield_torque", "viscous_coefficient", "flow_coefficient",
                                     "smoothing_speed")}
@@ -301,7 +296,8 @@ class Scenario:
                   "stick_slip_frequency": w1 / (2 * math.pi)}
         topdrive = None
         if drive is not None:
-            controller = self._controller(z, w1, drive.inertia)
+            controller = controllers.tune(self.controller_type, self.controller, z, w1,
+                                          drive.inertia)
             topdrive = comp.TopDrive(controller, drive)
             f_t = self.controller.get("stick_slip_frequency", "auto")
             f_t = w1 / (2 * math.pi) if f_t == "auto" else f_t
@@ -316,28 +312,6 @@ class Scenario:
             mud = comp.NoMud()
         return {"topdrive": topdrive, "mud": mud, "schedule": self.schedule_object(md),
                 "start_values": start, "tuning": tuning}
-
-    def _controller(self, z, w1, inertia):
-        p = dict(self.controller)
-        kind = self.controller_type
-
-        def value(key, auto):
-            x = p.get(key, "auto")
-            return auto if x == "auto" else x
-
-        if kind == "constant_torque":
-            return comp.ConstantTorque(p.get("torque", 0.0))
-        if kind in ("stiff_pi", "z_torque"):
-            kp_auto, _ = comp.stiff_pi_gains(z, inertia)
-            kp = value("kp", kp_auto)
-            ki = value("ki", kp * kp / (4.0 * inertia))
-            if kind == "stiff_pi":
-                return comp.PIController(kp, ki, "stiff_pi")
-            return comp.ZTorque(kp, ki, value("impedance", z), p.get("torque_highpass", 0.2),
-                                p.get("min_speed_fraction", 0.5))
-        f_t = value("stick_slip_frequency", w1 / (2 * math.pi))
-        kp_auto, ki_auto = comp.soft_torque_gains(z, inertia, f_t)
-        return comp.PIController(value("kp", kp_auto), value("ki", ki_auto), "soft_torque")
 
 
 def parse_scenario(text, source="<string>"):

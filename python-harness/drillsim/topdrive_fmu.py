@@ -10,7 +10,7 @@ TopDrive FMU's parameter values of a Python TopDrive (used by the SSP writer).
 import os
 from pathlib import Path
 
-from .components import ConstantTorque, PIController, ZTorque
+from .controllers import topdrive_fmu_values
 
 __all__ = ["TOPDRIVE_ENV", "default_topdrive_path", "fmu_parameters", "FmuTopDrive"]
 
@@ -38,16 +38,7 @@ def fmu_parameters(topdrive, initial_torque=0.0):
               "table_inertia": d.table_inertia, "motor_torque_limit": d.motor_torque_limit,
               "motor_torque_rate_limit": d.motor_torque_rate_limit,
               "initial_torque": d.initial_torque if d.initial_torque is not None else initial_torque}
-    if isinstance(c, ConstantTorque):
-        values.update(controller="constant_torque", constant_torque=c.torque)
-    elif isinstance(c, ZTorque):
-        values.update(controller="z_torque", kp=c.kp, ki=c.ki, impedance=c.z,
-                      torque_highpass=c.torque_highpass, min_speed_fraction=c.min_speed_fraction)
-    elif isinstance(c, PIController):
-        kind = c.kind if c.kind in ("stiff_pi", "soft_torque") else "stiff_pi"
-        values.update(controller=kind, kp=c.kp, ki=c.ki)
-    else:
-        raise ValueError(f"the TopDrive FMU has no controller like {type(c).__name__}")
+    values.update(topdrive_fmu_values(c))
     return values
 
 
