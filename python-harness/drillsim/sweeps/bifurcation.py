@@ -33,7 +33,7 @@ from matplotlib.figure import Figure
 
 from ..fmu import variable_map
 from .spec import SweepError, check_keys, check_number, manifest, unit_conversion
-from .executor import ExecutorSpec, Job, run_jobs
+from .executor import ExecutorSpec, point_jobs, run_jobs
 from .store import ResultStore
 from .worker import FmuPackage
 
@@ -125,8 +125,7 @@ def run_bifurcation(spec, out_dir, package=None, executor=None, progress=True, r
     package = package or FmuPackage.from_path(default_fmu_path())
     settings = bifurcation_settings(spec, variable)
     axes = spec.axes
-    jobs = [Job(tuple(a.text(v) for a, v in zip(axes, p)),
-                (spec.base, spec.start_values(axes, p), settings)) for p in spec.points()]
+    jobs = point_jobs(spec, settings)
     name = "bifurcation" if variable is None else f"bifurcation_{settings['variable']}"
     saved = {k: settings[k] for k in ("variable", "max_peaks", "prominence")}
     store = ResultStore(Path(out_dir) / f"{name}.csv", [a.column for a in axes],

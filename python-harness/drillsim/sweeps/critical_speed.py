@@ -54,7 +54,7 @@ from matplotlib.figure import Figure
 from ..fmu import variable_map
 from .spec import (SweepError, check_keys, check_number, manifest, settable_variable,
                    unit_conversion)
-from .executor import ExecutorSpec, Job, run_jobs
+from .executor import ExecutorSpec, point_jobs, run_jobs
 from .store import ResultStore
 from .worker import FmuPackage
 
@@ -241,8 +241,7 @@ def run_critical_speed(spec, out_dir, package=None, executor=None, progress=True
     package = package or FmuPackage.from_path(default_fmu_path())
     settings = critical_speed_settings(spec)
     axes = spec.axes
-    jobs = [Job(tuple(a.text(v) for a, v in zip(axes, p)),
-                (spec.base, spec.start_values(axes, p), settings)) for p in spec.points()]
+    jobs = point_jobs(spec, settings)
     saved = {k: v for k, v in settings.items() if k != "surfaces"}
     store = ResultStore(Path(out_dir) / "critical_speed.csv", [a.column for a in axes],
                         result_columns(settings), manifest("critical_speed", spec, package, saved))

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 from .store import one_line
 
-__all__ = ["ExecutorSpec", "Job", "run_jobs", "guarded", "open_executor"]
+__all__ = ["ExecutorSpec", "Job", "point_jobs", "run_jobs", "guarded", "open_executor"]
 
 
 @dataclass(frozen=True)
@@ -65,6 +65,14 @@ class Job:
 
     key: tuple
     args: tuple
+
+
+def point_jobs(spec, *extra):
+    """One :class:`Job` per point of a SweepSpec: its key the CSV text of the axis
+    values, its arguments (base scenario, SI start values of the point, *extra)."""
+    axes = spec.axes
+    return [Job(tuple(a.text(v) for a, v in zip(axes, p)),
+                (spec.base, spec.start_values(axes, p), *extra)) for p in spec.points()]
 
 
 def guarded(task, package, *args):

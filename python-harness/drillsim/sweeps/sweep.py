@@ -13,7 +13,7 @@ import numpy as np
 
 from ..fmu import default_fmu_path
 from ..indices import stick_slip_indices
-from .executor import ExecutorSpec, Job, run_jobs
+from .executor import ExecutorSpec, point_jobs, run_jobs
 from .spec import manifest
 from .store import ResultStore
 from .worker import FmuPackage
@@ -113,8 +113,7 @@ def run_sweep(spec, out_dir, package=None, executor=None, progress=True, restart
     """
     package = package or FmuPackage.from_path(default_fmu_path())
     axes = spec.axes
-    jobs = [Job(tuple(a.text(v) for a, v in zip(axes, p)), (spec.base, spec.start_values(axes, p)))
-            for p in spec.points()]
+    jobs = point_jobs(spec)
     store = ResultStore(Path(out_dir) / "sweep.csv", [a.column for a in axes],
                         INDEX_COLUMNS, manifest("sweep", spec, package))
     return run_jobs(sweep_point, jobs, package, store, executor or ExecutorSpec(),
