@@ -37,7 +37,6 @@ work per step.
 
 import gc
 import json
-import math
 import os
 import socket
 import struct
@@ -47,6 +46,8 @@ from pathlib import Path
 from urllib.parse import urlparse
 
 import numpy as np
+
+from .controllers import controller_config, controller_from_config
 
 __all__ = ["HELLO", "READY", "MEASUREMENT", "COMMAND", "BYE", "controller_config",
            "controller_from_config", "serve_controller", "run_hil", "format_report", "add_cli"]
@@ -65,35 +66,6 @@ _TIMESPEC = struct.Struct("@qq")
 
 
 # ---- the controller side --------------------------------------------------------------
-
-def controller_config(controller):
-    """The JSON-able description of a drillsim controller, for HELLO."""
-    from .components import ConstantTorque, PIController, ZTorque
-    if isinstance(controller, ConstantTorque):
-        return {"type": "constant_torque", "torque": controller.torque}
-    if isinstance(controller, ZTorque):
-        return {"type": "z_torque", **controller.parameters(),
-                "integral_limit": controller.integral_limit}
-    if isinstance(controller, PIController):
-        return {"type": controller.kind, **controller.parameters(),
-                "integral_limit": controller.integral_limit}
-    raise ValueError(f"no HIL description for {type(controller).__name__}")
-
-
-def controller_from_config(config):
-    """A drillsim controller from a HELLO 'controller' description."""
-    from .components import ConstantTorque, PIController, ZTorque
-    kind = config["type"]
-    limit = config.get("integral_limit", math.inf)
-    if kind == "constant_torque":
-        return ConstantTorque(config["torque"])
-    if kind == "z_torque":
-        return ZTorque(config["kp"], config["ki"], config["impedance"], config["torque_highpass"],
-                       config["min_speed_fraction"], integral_limit=limit)
-    if kind in ("stiff_pi", "soft_torque", "pi"):
-        return PIController(config["kp"], config["ki"], kind, integral_limit=limit)
-    raise ValueError(f"unknown controller type {kind!r}")
-
 
 def serve_controller(port=0, host="127.0.0.1", once=True, announce=print, make=None):
     """Serve HIL sessions: the example controller process (examples/udp_controller.py).
@@ -216,7 +188,8 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
         lateness, rtt (NaN when missed), work [s], missed (bool)) and the
         summary figures (see :func:`format_report`).
     """
-    from .master import FmuSlave, Recorder, prepare
+    from .instance import FmuInstance
+    from .master import Recorder, prepare
 
     if scenario.controller_type == "prescribed_speed":
         raise ValueError("hil needs a controller in front of a drive; prescribed_speed has none")
@@ -245,7 +218,7 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
             pass
     notes.append("round trip from kernel arrival stamps" if stamped else
                  "round trip up to when the simulator reads the reply")
-    slave = FmuSlave(plan["start_values"], fmu=fmu)
+    slave = FmuInstance.open(plan["start_values"], fmu=fmu)
     try:
         feedback = slave.real_port(["surface_speed", "surface_torque", "bit_speed"])
         drive_port = slave.real_port(["drive_torque", "wob_setpoint", "mud_torque"])

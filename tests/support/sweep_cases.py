@@ -7,7 +7,7 @@ from pathlib import Path
 
 from fmu_session import FMU_PATH
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 HARNESS = ROOT / "python-harness"
 
 # 6 short points: 3 speeds x 2 decay factors, one of which the FMU rejects
@@ -51,13 +51,13 @@ wob_setpoint = { values = [50, 150], unit = "kN" }
 
 
 def package():
-    from drillsim.sweep_worker import FmuPackage
+    from drillsim.sweeps.worker import FmuPackage
     return FmuPackage.from_path(FMU_PATH)
 
 
 def spec_of(text, path="test.toml"):
     import tomllib
-    from drillsim.sweep import parse_sweep
+    from drillsim.sweeps.spec import parse_sweep
     return parse_sweep(tomllib.loads(text), package(), path)
 
 
