@@ -4,11 +4,11 @@ against the independent references of tests/, each PNG in docs/figures/.
     PYTHONPATH=python-harness .venv/bin/python docs/make_figures.py   (make docs)
 
 - dlpm_vs_reference_60rpm.png: string B at 60 RPM from rest, the DLPM's bit speed and
-  the numpy characteristic-grid reference (tests/reference_dlpm.py)
+  the numpy characteristic-grid reference (tests/support/reference_dlpm.py)
 - lumped_vs_reference.png: the Navarro-Lopez 4-DOF chain driven by 10 kN.m, the lumped
-  model and the solve_ivp reference with exact stick/slip events (tests/reference_lumped.py)
+  model and the solve_ivp reference with exact stick/slip events (tests/support/reference_lumped.py)
 - fe_frequencies.png: the FE model's natural frequencies of string A against the scipy
-  reference (tests/fe_reference.py) and the thesis' Table 5-3
+  reference (tests/support/fe_reference.py) and the thesis' Table 5-3
 
 It prints the figures' numbers too (they are quoted in docs/validation.md).  About 30 s.
 """
@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "tests"))
+sys.path.insert(0, str(HERE.parent / "tests" / "support"))
 
 import fe_reference  # noqa: E402
 from fmu_session import Drillstring  # noqa: E402
@@ -62,7 +62,7 @@ def dlpm_figure():
           f"{ref['stuck'][late_ref].mean():.4f}), peak {got['bit_speed'][late].max():.3f} rad/s (reference "
           f"{ref['bit_speed'][late_ref].max():.3f}), bit speed RMS difference 0-40 s {rms:.4f} rad/s")
     fig, (ax, dx) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
-    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75", label="numpy reference (tests/reference_dlpm.py)")
+    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75", label="numpy reference (tests/support/reference_dlpm.py)")
     ax.plot(got["time"], got["bit_speed"], lw=0.9, color="C0", label="FMU, model = dlpm")
     ax.axhline(omega, color="C3", lw=0.8, ls="--", label="table speed 60 RPM")
     ax.set_ylabel("bit speed [rad/s]")
@@ -84,7 +84,7 @@ def lumped_figure():
           f"{ref['stuck'][late_ref].mean():.4f}), peak {got['bit_speed'][late].max():.4f} rad/s (reference "
           f"{ref['bit_speed'][late_ref].max():.4f})")
     fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75", label="solve_ivp reference, bit (tests/reference_lumped.py)")
+    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75", label="solve_ivp reference, bit (tests/support/reference_lumped.py)")
     ax.plot(got["time"], got["bit_speed"], lw=0.9, color="C0", label="FMU, model = lumped, bit")
     ax.plot(got["time"], got["surface_speed"], lw=0.9, color="C2", label="FMU, drive (disc 1)")
     ax.set_xlabel("time [s]")
