@@ -57,6 +57,13 @@ typedef struct {
     void (*free)(void *model);
 } ModelOps;
 
+/* The table of a model whose functions are prefix_validate, prefix_create, ... */
+#define MODEL_OPS(prefix, label)                                                                                       \
+    {                                                                                                                  \
+        label, prefix##_validate, prefix##_create, prefix##_step, prefix##_lazy_output, prefix##_save,                 \
+            prefix##_restore, prefix##_log_statistics, prefix##_free                                                   \
+    }
+
 struct Instance {
     char *name;
     fmi2CallbackLogger logger;

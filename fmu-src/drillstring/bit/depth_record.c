@@ -1,4 +1,6 @@
 /* The bit's depth by angle (depth_record.h). */
+#include <math.h>
+
 #include "drillstring/bit/depth_record.h"
 #include "drillstring/constants.h"
 
@@ -14,9 +16,15 @@ int depth_record_init(DepthRecord *d, double t0, double dt)
 
 void depth_record_free(DepthRecord *d) { delay_free(&d->surface); }
 
-int depth_record_seed(DepthRecord *d, double t, double angle, double depth)
+int depth_record_seed(DepthRecord *d, double omega, double x0, double v)
 {
-    return delay_push(&d->surface, t, angle, depth);
+    double dphi = omega * d->dt;
+    long j, count;
+    if (!(omega > 0)) return delay_push(&d->surface, d->t0, 0.0, x0);
+    count = (long)ceil((d->surface.span + 1.0) / dphi) + 4;
+    for (j = -count; j <= 0; j++)
+        if (delay_push(&d->surface, d->t0 + (double)j * d->dt, (double)j * dphi, x0 + v * (double)j * d->dt)) return 1;
+    return 0;
 }
 
 double depth_record_next_time(const DepthRecord *d) { return d->t0 + (double)d->k * d->dt; }

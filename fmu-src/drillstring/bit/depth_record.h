@@ -20,8 +20,9 @@ typedef struct {
 /* enough history for one revolution back, plus margin for the interpolation */
 int depth_record_init(DepthRecord *d, double t0, double dt);
 void depth_record_free(DepthRecord *d);
-/* a sample at (t, angle, depth) outside the grid: the surface a start has cut */
-int depth_record_seed(DepthRecord *d, double t, double angle, double depth);
+/* The surface a start at t0 has cut: flat at depth x0 (omega <= 0), or the helix of
+ * steady drilling at bit speed omega > 0 and rate of penetration v through x0. */
+int depth_record_seed(DepthRecord *d, double omega, double x0, double v);
 double depth_record_next_time(const DepthRecord *d);
 /* the sample at depth_record_next_time(d) of a bit at angle phi and depth x */
 int depth_record_push(DepthRecord *d, double phi, double x);

@@ -29,6 +29,7 @@
 
 #include "drillstring/bit/bit_end.h"
 #include "drillstring/constants.h"
+#include "drillstring/models/model_common.h"
 #include "drillstring/models/string_section.h"
 #include "drillstring/waves/transmission_line.h"
 #include "fmi2/instance.h"
@@ -175,8 +176,7 @@ static int record(void *model, double t_known, double t_end)
     while (wave_next_time(&m->tor.B) <= t_known) {
         double s = wave_next_time(&m->tor.B);
         if (!(y = integrator_state_at(&m->loop, s))) return 1;
-        if (wave_push_next(&m->tor.B, y[W_BIT] - line_wave_in_bit(&m->tor, s))) return 1;
-        if (m->axial && wave_push_next(&m->ax.B, y[m->iv] - line_wave_in_bit(&m->ax, s))) return 1;
+        if (line_push_bit(&m->tor, s, y[W_BIT]) || (m->axial && line_push_bit(&m->ax, s, y[m->iv]))) return 1;
         if (s <= t_end && s == depth_record_next_time(&m->bit.depth) && push_depth(m, s, y)) return 1;
     }
     while (m->torque_mode && wave_next_time(&m->tor.A) <= t_known) {
@@ -190,15 +190,8 @@ static int record(void *model, double t_known, double t_end)
 /* Held top speeds: the waves leaving the top are known up to t_limit. */
 static int record_top(Dlpm *m, double t_limit)
 {
-    while (!m->torque_mode && wave_next_time(&m->tor.A) <= t_limit) {
-        double s = wave_next_time(&m->tor.A);
-        if (wave_push_next(&m->tor.A, m->drive_speed - line_wave_in_top(&m->tor, s))) return 1;
-    }
-    while (m->axial && wave_next_time(&m->ax.A) <= t_limit) {
-        double s = wave_next_time(&m->ax.A);
-        if (wave_push_next(&m->ax.A, m->bit.hook_speed - line_wave_in_top(&m->ax, s))) return 1;
-    }
-    return 0;
+    return (!m->torque_mode && line_record_held_top(&m->tor, t_limit, m->drive_speed)) ||
+           (m->axial && line_record_held_top(&m->ax, t_limit, m->bit.hook_speed));
 }
 
 static int handle_root(void *model, double t, double *y, const int *info)
@@ -321,17 +314,12 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
         return 1;
     }
     if (!m->torque_mode && w_new != m->drive_speed) {
-        /* a step in the held top speed: an exact jump in the wave leaving the top */
-        double b = line_wave_in_top(&m->tor, t);
-        if (wave_push_jump(&m->tor.A, t, m->drive_speed - b, w_new - b)) return 1;
+        if (line_jump_top(&m->tor, t, m->drive_speed, w_new)) return 1;
         m->drive_speed = w_new;
     }
     if (v_new != m->bit.hook_speed) {
         /* the rock frame and the top of the axial line move on at the new speed */
-        if (m->axial) {
-            double b = line_wave_in_top(&m->ax, t);
-            if (wave_push_jump(&m->ax.A, t, m->bit.hook_speed - b, v_new - b)) return 1;
-        }
+        if (m->axial && line_jump_top(&m->ax, t, m->bit.hook_speed, v_new)) return 1;
         bit_end_rebase_hook(&m->bit, t, v_new);
     }
     while (t < t_end) {
@@ -352,8 +340,9 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
 /* Torsion as before; the axial line's kinetic and strain energy counted from the
  * static state, so the audit's axial input power is F1 V + W0 rop (F1 the dynamic
  * force at the hook, W0 the nominal WOB following the bit). */
-static double stored_energy(Dlpm *m)
+static double stored_energy(void *model)
 {
+    Dlpm *m = (Dlpm *)model;
     double t = m->t_comm, e;
     e = line_energy(&m->tor, t, m->dt, top_speed(m) - line_wave_in_top(&m->tor, t),
                     m->y[W_BIT] - line_wave_in_bit(&m->tor, t));
@@ -369,9 +358,7 @@ static double stored_energy(Dlpm *m)
 static int dlpm_lazy_output(Instance *inst, void *model, unsigned int vr, double *value)
 {
     (void)inst;
-    if (vr != VR_string_energy) return 0;
-    *value = stored_energy((Dlpm *)model);
-    return 1;
+    return string_energy_output(vr, stored_energy, model, value);
 }
 
 /* ---- FMU state ---------------------------------------------------------------------- */
@@ -384,9 +371,7 @@ static int dlpm_save(Instance *inst, void *model, Writer *w)
     (void)inst;
     /* restart here, as a restored copy will: both then continue identically */
     if (record_depth(m, fmin(integrator_known_time(&m->loop), m->t_comm)) || restart_at_comm_point(m)) return 1;
-    put_int(w, DLPM_STATE_VERSION);
-    put_double(w, m->t_comm);
-    put_doubles(w, m->y, MAX_STATES);
+    model_state_put_head(w, DLPM_STATE_VERSION, m->t_comm, m->y, MAX_STATES);
     put_double(w, m->theta_top);
     put_double(w, m->drive_speed);
     put_double(w, m->mud_torque);
@@ -404,12 +389,7 @@ static int dlpm_save(Instance *inst, void *model, Writer *w)
 static int dlpm_restore(Instance *inst, void *model, Reader *r)
 {
     Dlpm *m = (Dlpm *)model;
-    if (get_int(r) != DLPM_STATE_VERSION) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "dlpm: the state was saved in another DLPM state version");
-        return 1;
-    }
-    m->t_comm = get_double(r);
-    get_doubles(r, m->y, MAX_STATES);
+    if (model_state_get_head(inst, r, "dlpm", DLPM_STATE_VERSION, &m->t_comm, m->y, MAX_STATES)) return 1;
     m->theta_top = get_double(r);
     m->drive_speed = get_double(r);
     m->mud_torque = get_double(r);
@@ -421,8 +401,6 @@ static int dlpm_restore(Instance *inst, void *model, Reader *r)
 }
 
 /* ---- set-up ----------------------------------------------------------------------- */
-
-static double area(double od, double id) { return PI / 4.0 * (od * od - id * id); }
 
 static int dlpm_validate(Instance *inst)
 {
@@ -501,25 +479,13 @@ static void steady_start(Dlpm *m, double omega, double *a0, double *b0, double *
 static int dlpm_create(Instance *inst, void **model)
 {
     Dlpm *m = (Dlpm *)calloc(1, sizeof *m);
-    double rho = V(inst, density), G = V(inst, shear_modulus), E = V(inst, youngs_modulus), t0 = inst->time;
-    double Jp, Jc = 0, Ap, Ac = 0, a0 = 0, b0 = 0, ax_a0 = 0, ax_b0 = 0, omega = 0, atol[MAX_STATES];
+    double t0 = inst->time, mass, a0 = 0, b0 = 0, ax_a0 = 0, ax_b0 = 0, omega = 0, atol[MAX_STATES];
     SolverConfig config = {0}; /* fields added later stay zero (their defaults) */
-    int i, has_collar = V(inst, collar_length) > 0, steady = V(inst, initial_state) == InitialState_steady;
+    int i, steady = V(inst, initial_state) == InitialState_steady;
     if (!m) return 1;
     *model = m;
     m->inst = inst;
-    Jp = section_polar_moment(V(inst, pipe_od), V(inst, pipe_id));
-    Ap = area(V(inst, pipe_od), V(inst, pipe_id));
-    m->compliance = V(inst, pipe_length) / (G * Jp);
-    if (has_collar) {
-        Jc = section_polar_moment(V(inst, collar_od), V(inst, collar_id));
-        Ac = area(V(inst, collar_od), V(inst, collar_id));
-        m->compliance += V(inst, collar_length) / (G * Jc);
-    }
-    line_setup(&m->tor, Jp * sqrt(G * rho), Jc * sqrt(G * rho), V(inst, pipe_length) * sqrt(rho / G),
-               V(inst, collar_length) * sqrt(rho / G), has_collar);
-    line_setup(&m->ax, Ap * sqrt(E * rho), Ac * sqrt(E * rho), V(inst, pipe_length) * sqrt(rho / E),
-               V(inst, collar_length) * sqrt(rho / E), has_collar);
+    string_lines(inst, &m->tor, &m->ax, &m->compliance, &mass);
     m->dt = V(inst, wave_sample_time);
     m->torque_mode = V(inst, drive_mode) == DriveMode_torque;
     m->Jb = V(inst, bha_inertia);
@@ -528,7 +494,7 @@ static int dlpm_create(Instance *inst, void **model)
     m->Cd = V(inst, drive_damping);
     m->Mb = V(inst, axial_mass);
     m->Cab = V(inst, axial_damping);
-    m->weight = GRAVITY * (rho * (Ap * V(inst, pipe_length) + Ac * V(inst, collar_length)) + m->Mb);
+    m->weight = GRAVITY * (mass + m->Mb);
     m->mud_torque = V(inst, mud_torque);
     m->drive_torque = V(inst, drive_torque);
     m->t_comm = t0;
@@ -554,25 +520,13 @@ static int dlpm_create(Instance *inst, void **model)
     if (m->axial) {
         if (line_init_waves(&m->ax, t0, m->dt, ax_a0, ax_b0)) return 1;
         m->y[m->iu] = 0.0;
-        if (m->y[m->iv] != m->bit.hook_speed) {
-            double b = line_wave_in_top(&m->ax, t0);
-            if (wave_push_jump(&m->ax.A, t0, m->y[m->iv] - b, m->bit.hook_speed - b)) return 1;
-        }
+        if (m->y[m->iv] != m->bit.hook_speed && line_jump_top(&m->ax, t0, m->y[m->iv], m->bit.hook_speed)) return 1;
     }
     /* the surface cut so far: flat at rest, the steady helix when drilling */
-    if (omega > 0) {
-        long j, count = (long)ceil((2 * PI + 2.0) / (omega * m->dt)) + 4;
-        for (j = -count; j <= 0; j++)
-            if (depth_record_seed(&m->bit.depth, t0 + (double)j * m->dt, (double)j * omega * m->dt,
-                                  bit_end_depth(&m->bit, t0, m->y) + m->bit.hook_speed * (double)j * m->dt))
-                return 1;
-    } else if (depth_record_seed(&m->bit.depth, t0, 0.0, bit_end_depth(&m->bit, t0, m->y))) {
-        return 1;
-    }
+    if (depth_record_seed(&m->bit.depth, omega, bit_end_depth(&m->bit, t0, m->y), m->bit.hook_speed)) return 1;
     bit_end_start(&m->bit, t0, m->y, !steady);
 
-    /* the importer's tolerance (fmi2SetupExperiment) can tighten ours, never loosen it */
-    config.rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
+    config.rtol = model_relative_tolerance(inst);
     for (i = 0; i < MAX_STATES; i++) atol[i] = 1e-3 * config.rtol;
     if (m->axial) atol[m->iu] = atol[m->iv] = 1e-6 * config.rtol;
     config.n = m->n;
@@ -592,8 +546,7 @@ static int dlpm_create(Instance *inst, void **model)
 
     compute_frequencies(m, inst);
     if (!m->torque_mode && V(inst, drive_speed) != m->drive_speed) {
-        double b = line_wave_in_top(&m->tor, t0);
-        if (wave_push_jump(&m->tor.A, t0, m->drive_speed - b, V(inst, drive_speed) - b)) return 1;
+        if (line_jump_top(&m->tor, t0, m->drive_speed, V(inst, drive_speed))) return 1;
         m->drive_speed = V(inst, drive_speed);
     }
     fill_outputs(m, inst, t0);
@@ -608,14 +561,4 @@ static void dlpm_log_statistics(Instance *inst, void *model)
     bit_end_log_statistics(&m->bit, "dlpm");
 }
 
-const ModelOps DLPM_MODEL = {
-    .name = "dlpm",
-    .validate = dlpm_validate,
-    .create = dlpm_create,
-    .step = dlpm_step,
-    .lazy_output = dlpm_lazy_output,
-    .save = dlpm_save,
-    .restore = dlpm_restore,
-    .log_statistics = dlpm_log_statistics,
-    .free = dlpm_free,
-};
+const ModelOps DLPM_MODEL = MODEL_OPS(dlpm, "dlpm");

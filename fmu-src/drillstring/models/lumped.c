@@ -30,6 +30,7 @@
 
 #include "drillstring/bit/bit_end.h"
 #include "drillstring/constants.h"
+#include "drillstring/models/model_common.h"
 #include "fmi2/instance.h"
 #include "fmi2/serialize.h"
 #include "solver/integrator.h"
@@ -248,8 +249,9 @@ static int lumped_step(Instance *inst, void *model, double t_end)
  * axial strain counted from the static state (so the audit's axial input power is
  * (F - W0) V + W0 x': the hook's dynamic load at the hook speed and the nominal
  * WOB following the bit). */
-static double stored_energy(Lumped *m)
+static double stored_energy(void *model)
 {
+    Lumped *m = (Lumped *)model;
     const double *y = m->y;
     double e = 0.0, t = m->t_comm;
     int i;
@@ -266,9 +268,7 @@ static double stored_energy(Lumped *m)
 static int lumped_lazy_output(Instance *inst, void *model, unsigned int vr, double *value)
 {
     (void)inst;
-    if (vr != VR_string_energy) return 0;
-    *value = stored_energy((Lumped *)model);
-    return 1;
+    return string_energy_output(vr, stored_energy, model, value);
 }
 
 /* ---- FMU state ---------------------------------------------------------------------- */
@@ -282,9 +282,7 @@ static int lumped_save(Instance *inst, void *model, Writer *w)
     /* record what the solver holds up to the communication point and restart
      * there, as a restored copy will */
     if (record_to(m, fmin(integrator_known_time(&m->loop), m->t_comm)) || restart_at_comm_point(m)) return 1;
-    put_int(w, LUMPED_STATE_VERSION);
-    put_double(w, m->t_comm);
-    put_doubles(w, m->y, MAX_STATES);
+    model_state_put_head(w, LUMPED_STATE_VERSION, m->t_comm, m->y, MAX_STATES);
     put_double(w, m->drive_speed);
     put_double(w, m->drive_torque);
     put_double(w, m->mud_torque);
@@ -297,12 +295,7 @@ static int lumped_save(Instance *inst, void *model, Writer *w)
 static int lumped_restore(Instance *inst, void *model, Reader *r)
 {
     Lumped *m = (Lumped *)model;
-    if (get_int(r) != LUMPED_STATE_VERSION) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "lumped: the state was saved in another state version");
-        return 1;
-    }
-    m->t_comm = get_double(r);
-    get_doubles(r, m->y, MAX_STATES);
+    if (model_state_get_head(inst, r, "lumped", LUMPED_STATE_VERSION, &m->t_comm, m->y, MAX_STATES)) return 1;
     m->drive_speed = get_double(r);
     m->drive_torque = get_double(r);
     m->mud_torque = get_double(r);
@@ -414,7 +407,7 @@ static void lumped_free(void *model)
 static int steady_start(Lumped *m, double omega)
 {
     int i, b = bit(m);
-    double u = 0.0, torque, angle = 0.0, span = m->bit.depth.surface.span;
+    double u = 0.0, torque, angle = 0.0;
     BitLoad L;
     L.e = 0.0, L.w = omega, L.v = m->bit.hook_speed, L.wob = m->bit.rock.wob0;
     m->bit.dir = omega >= 0 ? 1 : -1;
@@ -444,17 +437,7 @@ static int steady_start(Lumped *m, double omega)
         m->y[m->iv] = L.v;
     }
     /* the surface cut so far: the steady helix depth(phi) = x0 + v phi / omega */
-    if (omega > 0) {
-        double x0 = bit_end_hook_depth(&m->bit, m->t0) + u, dphi = omega * m->dt;
-        long j, count = (long)ceil((span + 1.0) / (omega * m->dt)) + 4;
-        for (j = -count; j <= 0; j++) {
-            double phi = (double)j * dphi;
-            if (depth_record_seed(&m->bit.depth, m->t0 + (double)j * m->dt, phi, x0 + L.v * (double)j * m->dt))
-                return 1;
-        }
-        return 0;
-    }
-    return depth_record_seed(&m->bit.depth, m->t0, 0.0, bit_end_hook_depth(&m->bit, m->t0) + u);
+    return depth_record_seed(&m->bit.depth, omega, bit_end_hook_depth(&m->bit, m->t0) + u, L.v);
 }
 
 static int lumped_create(Instance *inst, void **model)
@@ -499,10 +482,10 @@ static int lumped_create(Instance *inst, void **model)
     m->nstates = s;
     bit_end_set_indices(&m->bit, m->iw[bit(m)], m->ith[bit(m)], m->iu, m->iv);
 
-    if (steady ? steady_start(m, V(inst, drive_speed)) : depth_record_seed(&m->bit.depth, t0, 0.0, 0.0)) return 1;
+    if (steady ? steady_start(m, V(inst, drive_speed)) : depth_record_seed(&m->bit.depth, 0.0, 0.0, 0.0)) return 1;
     bit_end_start(&m->bit, t0, m->y, !steady);
 
-    rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
+    rtol = model_relative_tolerance(inst);
     for (i = 0; i < MAX_STATES; i++) atol[i] = 1e-3 * rtol;
     if (m->axial) atol[m->iu] = atol[m->iv] = 1e-4 * rtol; /* m, m/s: 0.1 nm at rtol 1e-6 */
     config.n = m->nstates;
@@ -530,14 +513,4 @@ static void lumped_log_statistics(Instance *inst, void *model)
     bit_end_log_statistics(&m->bit, "lumped");
 }
 
-const ModelOps LUMPED_MODEL = {
-    .name = "lumped",
-    .validate = lumped_validate,
-    .create = lumped_create,
-    .step = lumped_step,
-    .lazy_output = lumped_lazy_output,
-    .save = lumped_save,
-    .restore = lumped_restore,
-    .log_statistics = lumped_log_statistics,
-    .free = lumped_free,
-};
+const ModelOps LUMPED_MODEL = MODEL_OPS(lumped, "lumped");

@@ -1,8 +1,8 @@
 #include <math.h>
 
+#include "drillstring/constants.h"
 #include "drillstring/models/string_section.h"
 
-#define PI 3.141592653589793
 
 int string_validate(Instance *inst)
 {
@@ -28,3 +28,25 @@ int string_validate(Instance *inst)
 }
 
 double section_polar_moment(double od, double id) { return PI / 32.0 * (pow(od, 4) - pow(id, 4)); }
+
+static double section_area(double od, double id) { return PI / 4.0 * (od * od - id * id); }
+
+void string_lines(const Instance *inst, Line *torsion, Line *axial, double *compliance, double *mass)
+{
+    double rho = V(inst, density), G = V(inst, shear_modulus), E = V(inst, youngs_modulus);
+    double Jp, Jc = 0, Ap, Ac = 0;
+    int has_collar = V(inst, collar_length) > 0;
+    Jp = section_polar_moment(V(inst, pipe_od), V(inst, pipe_id));
+    Ap = section_area(V(inst, pipe_od), V(inst, pipe_id));
+    *compliance = V(inst, pipe_length) / (G * Jp);
+    if (has_collar) {
+        Jc = section_polar_moment(V(inst, collar_od), V(inst, collar_id));
+        Ac = section_area(V(inst, collar_od), V(inst, collar_id));
+        *compliance += V(inst, collar_length) / (G * Jc);
+    }
+    line_setup(torsion, Jp * sqrt(G * rho), Jc * sqrt(G * rho), V(inst, pipe_length) * sqrt(rho / G),
+               V(inst, collar_length) * sqrt(rho / G), has_collar);
+    line_setup(axial, Ap * sqrt(E * rho), Ac * sqrt(E * rho), V(inst, pipe_length) * sqrt(rho / E),
+               V(inst, collar_length) * sqrt(rho / E), has_collar);
+    *mass = rho * (Ap * V(inst, pipe_length) + Ac * V(inst, collar_length));
+}

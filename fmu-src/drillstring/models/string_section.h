@@ -3,6 +3,7 @@
 #ifndef STRING_SECTION_H
 #define STRING_SECTION_H
 
+#include "drillstring/waves/transmission_line.h"
 #include "fmi2/instance.h"
 
 /* pipe and collar geometry, density and moduli, the drive inertia in torque mode
@@ -10,5 +11,8 @@
 int string_validate(Instance *inst);
 /* polar second moment of area of a tube [m^4] */
 double section_polar_moment(double od, double id);
+/* The pipe and collar as the DLPM's torsional and axial transmission lines; the
+ * torsional compliance sum L/(G J) [rad/(N.m)] and the mass of the sections [kg]. */
+void string_lines(const Instance *inst, Line *torsion, Line *axial, double *compliance, double *mass);
 
 #endif

@@ -51,6 +51,21 @@ double line_wave_in_top(Line *l, double t)
     return l->Rp * wave_at(&l->A, t - 2 * l->tau_p) + l->Tcp * wave_at(&l->B, t - l->tau_p - l->tau_c);
 }
 
+int line_jump_top(Line *l, double t, double v_before, double v_after)
+{
+    double b = line_wave_in_top(l, t);
+    return wave_push_jump(&l->A, t, v_before - b, v_after - b);
+}
+
+int line_record_held_top(Line *l, double t_limit, double v_top)
+{
+    while (wave_next_time(&l->A) <= t_limit)
+        if (wave_push_next(&l->A, v_top - line_wave_in_top(l, wave_next_time(&l->A)))) return 1;
+    return 0;
+}
+
+int line_push_bit(Line *l, double s, double v_bit) { return wave_push_next(&l->B, v_bit - line_wave_in_bit(l, s)); }
+
 void line_natural_frequencies(const Line *l, double end_mass, double *omega, int n)
 {
     LineSection sections[2];

@@ -29,6 +29,12 @@ void line_free(Line *l);
 /* the down-going wave arriving at the bit, the up-going wave arriving at the top at t */
 double line_wave_in_bit(Line *l, double t);
 double line_wave_in_top(Line *l, double t);
+/* a step of the held top speed at t from v_before to v_after: an exact jump in the wave leaving the top */
+int line_jump_top(Line *l, double t, double v_before, double v_after);
+/* A top held at speed v_top: the waves leaving it are known up to t_limit */
+int line_record_held_top(Line *l, double t_limit, double v_top);
+/* the wave leaving the bit moving at v_bit at the next grid time s */
+int line_push_bit(Line *l, double s, double v_bit);
 /* the n lowest natural frequencies [rad/s], top clamped, end_mass (inertia) at the bit */
 void line_natural_frequencies(const Line *l, double end_mass, double *omega, int n);
 /* Energy stored in the waves in flight at t, each section of impedance Z holding

@@ -1,0 +1,37 @@
+/* What the drillstring models share (model_common.h). */
+#include <math.h>
+
+#include "drillstring/models/model_common.h"
+
+void model_state_put_head(Writer *w, long version, double t_comm, const double *y, size_t n)
+{
+    put_int(w, version);
+    put_double(w, t_comm);
+    put_doubles(w, y, n);
+}
+
+int model_state_get_head(Instance *inst, Reader *r, const char *model, long version, double *t_comm, double *y,
+                         size_t n)
+{
+    long saved = get_int(r);
+    if (saved != version) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state was saved in state version %ld, not %ld",
+                     model, saved, version);
+        return 1;
+    }
+    *t_comm = get_double(r);
+    get_doubles(r, y, n);
+    return r->failed;
+}
+
+int string_energy_output(unsigned int vr, double (*energy)(void *model), void *model, double *value)
+{
+    if (vr != VR_string_energy) return 0;
+    *value = energy(model);
+    return 1;
+}
+
+double model_relative_tolerance(const Instance *inst)
+{
+    return inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
+}
