@@ -52,7 +52,8 @@ def test_combination_runs_or_is_refused_by_name(model, bit_rock_law, friction_la
         result = ds.run(2.0, h=1e-3, outputs=OUTPUTS)
         for name in OUTPUTS:
             assert np.all(np.isfinite(result[name])), name
-        assert result["bit_angle"][-1] > 0.1  # the bit turned
+        # the top turned: the surface angle (twist + bit angle) follows the 6.28 rad/s drive
+        assert result["twist"][-1] + result["bit_angle"][-1] > 1.0
         assert not ds.errors()
     finally:
         ds.free()

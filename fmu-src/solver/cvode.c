@@ -294,7 +294,7 @@ static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *data)
 static int roots_adapter(realtype t, N_Vector y, realtype *g, void *data)
 {
     Solver *s = (Solver *)data;
-    return s->config.roots(t, DATA(y), g, s->config.user);
+    return s->config.roots(t, DATA(y), g, s->config.roots_user ? s->config.roots_user : s->config.user);
 }
 
 /* ---- SOLVER_BDF_USER: a SUNLinearSolver that hands CVODE's Newton systems to the

@@ -36,6 +36,7 @@ typedef struct {
      * systems ask for many points within one step; 0: CVodeGetDky per call */
     int cache_dense;
     void *user;
+    void *roots_user;      /* the roots' user data (NULL: user) */
 } SolverConfig;
 
 typedef struct Solver Solver;

@@ -95,10 +95,19 @@ void bit_end_roots(BitEnd *b, double t, const double *y, double *g)
     if (b->law->nroots) b->law->roots(&b->rock, &L, g + b->kroot);
 }
 
-void bit_end_root_directions(const BitEnd *b, int *dir)
+int bit_end_root_functions(double t, const double *y, double *g, void *bit_end)
 {
+    bit_end_roots((BitEnd *)bit_end, t, y, g);
+    return 0;
+}
+
+int bit_end_set_root_directions(const BitEnd *b, Integrator *loop)
+{
+    int dir[BIT_END_MAX_ROOTS] = {0};
+    if (b->nroots == 0) return 0;
     if (b->has_stick) dir[0] = dir[1] = b->mode == MODE_STICK ? 1 : -1;
     if (b->law->nroots) b->law->root_directions(&b->rock, b->contact, dir + b->kroot);
+    return integrator_set_root_directions(loop, dir);
 }
 
 static const char *mode_name(const BitEnd *b)
@@ -258,8 +267,9 @@ void bit_end_outputs(BitEnd *b, double t, const double *y)
     V(inst, bit_bounce) = b->axial && (off || !(L.wob > 0));
 }
 
-void bit_end_log_statistics(const BitEnd *b, const char *model)
+void bit_end_log_statistics(const BitEnd *b, Integrator *loop, const char *model)
 {
+    integrator_log_statistics(loop, model);
     depth_record_log_statistics(b->inst, &b->depth, model);
 }
 

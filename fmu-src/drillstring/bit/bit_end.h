@@ -13,6 +13,7 @@
 #include "drillstring/laws/law.h"
 #include "fmi2/instance.h"
 #include "fmi2/serialize.h"
+#include "solver/integrator.h"
 
 typedef enum { MODE_FREE, MODE_STICK, MODE_SLIP } BitMode;
 
@@ -83,7 +84,10 @@ double bit_end_steady_torque(const BitEnd *b, const BitLoad *L, double omega);
  * stuck: the applied torque reaching the static friction either way), then the
  * law's contact changes; their directions in the present modes */
 void bit_end_roots(BitEnd *b, double t, const double *y, double *g);
-void bit_end_root_directions(const BitEnd *b, int *dir);
+/* the same as a SolverConfig.roots with roots_user = the bit end */
+int bit_end_root_functions(double t, const double *y, double *g, void *bit_end);
+/* the root directions of the present modes, set on the loop's solver (no roots: nothing) */
+int bit_end_set_root_directions(const BitEnd *b, Integrator *loop);
 /* the roots in info fired at (t, y): the new modes (y's bit speed is zeroed at a
  * Karnopp root), logged */
 void bit_end_handle_root(BitEnd *b, double t, double *y, const int *info);
@@ -108,7 +112,8 @@ void bit_end_read_laws(BitEnd *b, const Instance *inst);
 
 /* bit_speed, bit_angle, tob, wob, stuck, bit_depth, rop, depth_of_cut and bit_bounce at (t, y) */
 void bit_end_outputs(BitEnd *b, double t, const double *y);
-void bit_end_log_statistics(const BitEnd *b, const char *model);
+/* logSolver: the loop's solver statistics and the depth record's */
+void bit_end_log_statistics(const BitEnd *b, Integrator *loop, const char *model);
 void bit_end_save(const BitEnd *b, Writer *w);
 int bit_end_restore(BitEnd *b, Reader *r);
 

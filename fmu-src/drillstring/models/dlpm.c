@@ -40,6 +40,9 @@
 #define MAX_ORDER 5
 #endif
 
+/* the layout of the FMU state save writes */
+#define DLPM_STATE_VERSION 3L
+
 /* torsional states first; the axial u, v follow (indices iu, iv) */
 enum { W_BIT, THETA_BIT, W_TOP, THETA_TOP, MAX_STATES = 6 };
 
@@ -54,8 +57,7 @@ typedef struct {
     double Jb, Cb, Jd, Cd;
     double Mb, Cab, weight;     /* axial BHA mass [kg], damping [N.s/m], weight of string and BHA [N] */
     BitEnd bit;
-    /* inputs held over the current step (hook_speed: the bit end's) */
-    double drive_speed, mud_torque, drive_torque;
+    HeldInputs held;            /* over the current step (hook_speed: the bit end's) */
     /* state */
     Integrator loop;
     int n, iu, iv;              /* CVODE states */
@@ -72,7 +74,7 @@ static double applied_torque(void *model, double t, const double *y, double w)
 {
     Dlpm *m = (Dlpm *)model;
     (void)y;
-    return m->tor.Zb * (2 * line_wave_in_bit(&m->tor, t) - w) - m->Cb * w - m->mud_torque;
+    return m->tor.Zb * (2 * line_wave_in_bit(&m->tor, t) - w) - m->Cb * w - m->held.mud_torque;
 }
 
 /* the axial line's push on the bit and the static WOB */
@@ -97,7 +99,7 @@ static int rhs(double t, const double *y, double *ydot, void *user)
     }
     if (m->torque_mode) {
         double T1 = m->tor.Zp * (y[W_TOP] - 2 * line_wave_in_top(&m->tor, t));
-        ydot[W_TOP] = (m->drive_torque - m->Cd * y[W_TOP] - T1) / m->Jd;
+        ydot[W_TOP] = (m->held.drive_torque - m->Cd * y[W_TOP] - T1) / m->Jd;
         ydot[THETA_TOP] = y[W_TOP];
     }
     if (m->axial) {
@@ -105,12 +107,6 @@ static int rhs(double t, const double *y, double *ydot, void *user)
         ydot[m->iu] = v - m->bit.hook_speed;
         ydot[m->iv] = (F2 + m->bit.rock.wob0 - L.wob - m->Cab * v) / m->Mb;
     }
-    return 0;
-}
-
-static int roots(double t, const double *y, double *g, void *user)
-{
-    bit_end_roots(&((Dlpm *)user)->bit, t, y, g);
     return 0;
 }
 
@@ -123,13 +119,10 @@ static int roots(double t, const double *y, double *g, void *user)
 static int mode_settings(void *model)
 {
     Dlpm *m = (Dlpm *)model;
-    int dir[BIT_END_MAX_ROOTS] = {0};
-    if (m->bit.nroots == 0) return 0;
     if (m->bit.has_stick &&
         integrator_set_max_step(&m->loop, m->bit.mode == MODE_STICK ? m->dt : m->delay_min - 4 * m->dt))
         return 1;
-    bit_end_root_directions(&m->bit, dir);
-    return integrator_set_root_directions(&m->loop, dir);
+    return bit_end_set_root_directions(&m->bit, &m->loop);
 }
 
 static int exact_stick(const Dlpm *m) { return m->bit.mode == MODE_STICK && !m->torque_mode && !m->axial; }
@@ -190,7 +183,7 @@ static int record(void *model, double t_known, double t_end)
 /* Held top speeds: the waves leaving the top are known up to t_limit. */
 static int record_top(Dlpm *m, double t_limit)
 {
-    return (!m->torque_mode && line_record_held_top(&m->tor, t_limit, m->drive_speed)) ||
+    return (!m->torque_mode && line_record_held_top(&m->tor, t_limit, m->held.drive_speed)) ||
            (m->axial && line_record_held_top(&m->ax, t_limit, m->bit.hook_speed));
 }
 
@@ -262,15 +255,15 @@ static const IntegratorHooks LINE_HOOKS = {record, handle_root, mode_settings, s
 
 static void take_inputs(Dlpm *m, const Instance *inst)
 {
-    m->mud_torque = V(inst, mud_torque);
-    m->drive_torque = V(inst, drive_torque);
+    m->held.mud_torque = V(inst, mud_torque);
+    m->held.drive_torque = V(inst, drive_torque);
     bit_end_read_laws(&m->bit, inst);
 }
 
 /* inputs that enter the ODEs directly force a restart at the communication point */
 static int rhs_inputs_changed(const Dlpm *m, const Instance *inst)
 {
-    return m->mud_torque != V(inst, mud_torque) || (m->torque_mode && m->drive_torque != V(inst, drive_torque)) ||
+    return m->held.mud_torque != V(inst, mud_torque) || (m->torque_mode && m->held.drive_torque != V(inst, drive_torque)) ||
            bit_end_laws_differ(&m->bit, inst) || (m->axial && V(inst, hook_speed) != m->bit.hook_speed);
 }
 
@@ -284,7 +277,7 @@ static int restart_at_comm_point(Dlpm *m)
     return enter_mode(m, t, m->y);
 }
 
-static double top_speed(const Dlpm *m) { return m->torque_mode ? m->y[W_TOP] : m->drive_speed; }
+static double top_speed(const Dlpm *m) { return m->torque_mode ? m->y[W_TOP] : m->held.drive_speed; }
 
 static void fill_outputs(Dlpm *m, Instance *inst, double t)
 {
@@ -313,9 +306,9 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
     } else if (record_depth(m, fmin(integrator_known_time(&m->loop), t_end))) {
         return 1;
     }
-    if (!m->torque_mode && w_new != m->drive_speed) {
-        if (line_jump_top(&m->tor, t, m->drive_speed, w_new)) return 1;
-        m->drive_speed = w_new;
+    if (!m->torque_mode && w_new != m->held.drive_speed) {
+        if (line_jump_top(&m->tor, t, m->held.drive_speed, w_new)) return 1;
+        m->held.drive_speed = w_new;
     }
     if (v_new != m->bit.hook_speed) {
         /* the rock frame and the top of the axial line move on at the new speed */
@@ -329,10 +322,42 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
     }
     if (!(y = integrator_state_at(&m->loop, t_end))) return 1;
     memcpy(m->y, y, sizeof(double) * (size_t)m->n);
-    if (!m->torque_mode) m->theta_top += m->drive_speed * (t_end - m->t_comm);
+    if (!m->torque_mode) m->theta_top += m->held.drive_speed * (t_end - m->t_comm);
     m->t_comm = t_end;
     fill_outputs(m, inst, t_end);
     return 0;
+}
+
+/* ---- FMU state ---------------------------------------------------------------------- */
+
+static int dlpm_save(Instance *inst, void *model, Writer *w)
+{
+    Dlpm *m = (Dlpm *)model;
+    (void)inst;
+    /* restart here, as a restored copy will: both then continue identically */
+    if (record_depth(m, fmin(integrator_known_time(&m->loop), m->t_comm)) || restart_at_comm_point(m)) return 1;
+    model_state_put_head(w, DLPM_STATE_VERSION, m->t_comm, m->y, MAX_STATES, &m->held);
+    bit_end_save(&m->bit, w);
+    put_double(w, m->theta_top);
+    wave_save(&m->tor.A, w);
+    wave_save(&m->tor.B, w);
+    if (m->axial) {
+        wave_save(&m->ax.A, w);
+        wave_save(&m->ax.B, w);
+    }
+    return w->failed;
+}
+
+static int dlpm_restore(Instance *inst, void *model, Reader *r)
+{
+    Dlpm *m = (Dlpm *)model;
+    if (model_state_get_head(inst, r, "dlpm", DLPM_STATE_VERSION, &m->t_comm, m->y, MAX_STATES, &m->held) ||
+        bit_end_restore(&m->bit, r))
+        return 1;
+    m->theta_top = get_double(r);
+    if (wave_restore(&m->tor.A, r) || wave_restore(&m->tor.B, r) || r->failed) return 1;
+    if (m->axial && (wave_restore(&m->ax.A, r) || wave_restore(&m->ax.B, r) || r->failed)) return 1;
+    return restart_at_comm_point(m);
 }
 
 /* ---- energy ----------------------------------------------------------------------- */
@@ -359,45 +384,6 @@ static int dlpm_lazy_output(Instance *inst, void *model, unsigned int vr, double
 {
     (void)inst;
     return string_energy_output(vr, stored_energy, model, value);
-}
-
-/* ---- FMU state ---------------------------------------------------------------------- */
-
-#define DLPM_STATE_VERSION 3L
-
-static int dlpm_save(Instance *inst, void *model, Writer *w)
-{
-    Dlpm *m = (Dlpm *)model;
-    (void)inst;
-    /* restart here, as a restored copy will: both then continue identically */
-    if (record_depth(m, fmin(integrator_known_time(&m->loop), m->t_comm)) || restart_at_comm_point(m)) return 1;
-    model_state_put_head(w, DLPM_STATE_VERSION, m->t_comm, m->y, MAX_STATES);
-    put_double(w, m->theta_top);
-    put_double(w, m->drive_speed);
-    put_double(w, m->mud_torque);
-    put_double(w, m->drive_torque);
-    wave_save(&m->tor.A, w);
-    wave_save(&m->tor.B, w);
-    if (m->axial) {
-        wave_save(&m->ax.A, w);
-        wave_save(&m->ax.B, w);
-    }
-    bit_end_save(&m->bit, w);
-    return w->failed;
-}
-
-static int dlpm_restore(Instance *inst, void *model, Reader *r)
-{
-    Dlpm *m = (Dlpm *)model;
-    if (model_state_get_head(inst, r, "dlpm", DLPM_STATE_VERSION, &m->t_comm, m->y, MAX_STATES)) return 1;
-    m->theta_top = get_double(r);
-    m->drive_speed = get_double(r);
-    m->mud_torque = get_double(r);
-    m->drive_torque = get_double(r);
-    if (wave_restore(&m->tor.A, r) || wave_restore(&m->tor.B, r) || r->failed) return 1;
-    if (m->axial && (wave_restore(&m->ax.A, r) || wave_restore(&m->ax.B, r) || r->failed)) return 1;
-    if (bit_end_restore(&m->bit, r)) return 1;
-    return restart_at_comm_point(m);
 }
 
 /* ---- set-up ----------------------------------------------------------------------- */
@@ -432,6 +418,12 @@ static void dlpm_free(void *model)
     free(m);
 }
 
+static void dlpm_log_statistics(Instance *inst, void *model)
+{
+    (void)inst;
+    bit_end_log_statistics(&((Dlpm *)model)->bit, &((Dlpm *)model)->loop, "dlpm");
+}
+
 static void compute_frequencies(Dlpm *m, Instance *inst)
 {
     double omega[5] = {0, 0, 0, 0, 0};
@@ -456,10 +448,10 @@ static void steady_start(Dlpm *m, double omega, double *a0, double *b0, double *
     bit_end_steady(&m->bit, omega, 0, 0.0, &L);
     if (m->bit.has_stick && fabs(omega) < m->bit.friction.band) {
         omega = 0;
-        torque = m->mud_torque;
+        torque = m->held.mud_torque;
     } else {
         m->bit.mode = m->bit.has_stick ? MODE_SLIP : MODE_FREE;
-        torque = bit_end_steady_torque(&m->bit, &L, omega) + m->Cb * omega + m->mud_torque;
+        torque = bit_end_steady_torque(&m->bit, &L, omega) + m->Cb * omega + m->held.mud_torque;
     }
     *a0 = 0.5 * (omega + torque / m->tor.Zp);
     *b0 = 0.5 * (omega - torque / m->tor.Zb);
@@ -467,7 +459,7 @@ static void steady_start(Dlpm *m, double omega, double *a0, double *b0, double *
     m->y[W_TOP] = omega;
     m->y[THETA_TOP] = torque * m->compliance;
     m->theta_top = m->y[THETA_TOP];
-    m->drive_speed = m->torque_mode ? 0 : omega;
+    m->held.drive_speed = m->torque_mode ? 0 : omega;
     if (m->axial) {
         double F = L.wob - m->bit.rock.wob0 + m->Cab * L.v;
         m->y[m->iv] = L.v;
@@ -495,8 +487,8 @@ static int dlpm_create(Instance *inst, void **model)
     m->Mb = V(inst, axial_mass);
     m->Cab = V(inst, axial_damping);
     m->weight = GRAVITY * (mass + m->Mb);
-    m->mud_torque = V(inst, mud_torque);
-    m->drive_torque = V(inst, drive_torque);
+    m->held.mud_torque = V(inst, mud_torque);
+    m->held.drive_torque = V(inst, drive_torque);
     m->t_comm = t0;
     if (bit_end_init(&m->bit, inst, &LINE_DRIVE, m, t0, m->dt)) return 1;
     m->axial = m->bit.axial;
@@ -538,27 +530,20 @@ static int dlpm_create(Instance *inst, void **model)
     /* long steps (torsion only) serve many communication points and samples each */
     config.cache_dense = 1;
     config.rhs = rhs;
-    config.roots = roots;
+    config.roots = bit_end_root_functions;
     config.user = m;
+    config.roots_user = &m->bit;
     /* a communication point on a wave sample time reuses that sample's dense output */
     if (integrator_init(&m->loop, inst, "dlpm", &config, t0, m->y, &LINE_HOOKS, m, 1e-12)) return 1;
     if (exact_stick(m)) hold_stuck(m, t0, m->y);
 
     compute_frequencies(m, inst);
-    if (!m->torque_mode && V(inst, drive_speed) != m->drive_speed) {
-        if (line_jump_top(&m->tor, t0, m->drive_speed, V(inst, drive_speed))) return 1;
-        m->drive_speed = V(inst, drive_speed);
+    if (!m->torque_mode && V(inst, drive_speed) != m->held.drive_speed) {
+        if (line_jump_top(&m->tor, t0, m->held.drive_speed, V(inst, drive_speed))) return 1;
+        m->held.drive_speed = V(inst, drive_speed);
     }
     fill_outputs(m, inst, t0);
     return 0;
-}
-
-static void dlpm_log_statistics(Instance *inst, void *model)
-{
-    Dlpm *m = (Dlpm *)model;
-    (void)inst;
-    integrator_log_statistics(&m->loop, "dlpm");
-    bit_end_log_statistics(&m->bit, "dlpm");
 }
 
 const ModelOps DLPM_MODEL = MODEL_OPS(dlpm, "dlpm");

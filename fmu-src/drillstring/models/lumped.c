@@ -38,6 +38,9 @@
 #define MAX_DISCS 8
 #define MAX_STATES (2 * MAX_DISCS + 2)
 
+/* the layout of the FMU state save writes */
+#define LUMPED_STATE_VERSION 2L
+
 typedef struct {
     Instance *inst;
     /* chain */
@@ -52,7 +55,7 @@ typedef struct {
     BitEnd bit;
     /* inputs held over the step (hook_speed: the bit end's); the top angle is an
      * exact straight line from the last change of its speed */
-    double drive_speed, drive_torque, mud_torque;
+    HeldInputs held;
     double t_top, theta_top0;
     /* state */
     Integrator loop;
@@ -67,12 +70,12 @@ static int bit(const Lumped *m) { return m->n - 1; }
 
 static double disc_speed(const Lumped *m, const double *y, int i)
 {
-    return m->iw[i] < 0 ? m->drive_speed : y[m->iw[i]];
+    return m->iw[i] < 0 ? m->held.drive_speed : y[m->iw[i]];
 }
 
 static double disc_angle(const Lumped *m, double t, const double *y, int i)
 {
-    return m->ith[i] < 0 ? m->theta_top0 + m->drive_speed * (t - m->t_top) : y[m->ith[i]];
+    return m->ith[i] < 0 ? m->theta_top0 + m->held.drive_speed * (t - m->t_top) : y[m->ith[i]];
 }
 
 /* the force the string presses the bit mass down with */
@@ -88,12 +91,12 @@ static double applied_torque(void *model, double t, const double *y, double w)
 {
     const Lumped *m = (const Lumped *)model;
     int b = bit(m);
-    double T = -m->cg[b] * w - m->mud_torque;
+    double T = -m->cg[b] * w - m->held.mud_torque;
     if (b > 0)
         T += m->k[b - 1] * (disc_angle(m, t, y, b - 1) - disc_angle(m, t, y, b)) +
              m->c[b - 1] * (disc_speed(m, y, b - 1) - w);
     else if (m->torque_mode)
-        T += m->drive_torque;
+        T += m->held.drive_torque;
     return T;
 }
 
@@ -117,9 +120,9 @@ static int rhs(double t, const double *y, double *ydot, void *user)
         tq[i] -= s;
         tq[i + 1] += s;
     }
-    if (m->torque_mode) tq[0] += m->drive_torque;
+    if (m->torque_mode) tq[0] += m->held.drive_torque;
     L = bit_end_load(&m->bit, t, y);
-    tq[b] -= m->mud_torque + bit_end_torque(&m->bit, t, y, &L);
+    tq[b] -= m->held.mud_torque + bit_end_torque(&m->bit, t, y, &L);
     for (i = 0; i < m->n; i++) {
         if (m->iw[i] < 0) continue;
         ydot[m->iw[i]] = tq[i] / m->J[i];
@@ -136,22 +139,9 @@ static int rhs(double t, const double *y, double *ydot, void *user)
     return 0;
 }
 
-static int roots(double t, const double *y, double *g, void *user)
-{
-    bit_end_roots(&((Lumped *)user)->bit, t, y, g);
-    return 0;
-}
-
 /* ---- the integration loop's hooks --------------------------------------------------- */
 
-static int mode_settings(void *model)
-{
-    Lumped *m = (Lumped *)model;
-    int dir[BIT_END_MAX_ROOTS] = {0};
-    if (m->bit.nroots == 0) return 0;
-    bit_end_root_directions(&m->bit, dir);
-    return integrator_set_root_directions(&m->loop, dir);
-}
+static int mode_settings(void *model) { return bit_end_set_root_directions(&((Lumped *)model)->bit, &((Lumped *)model)->loop); }
 
 /* Record the depth on its grid up to t_limit from the dense output (valid over
  * the solver's last step: called before every step that would move it on). */
@@ -187,8 +177,8 @@ static const IntegratorHooks CHAIN_HOOKS = {record, handle_root, mode_settings, 
 
 static int inputs_differ(const Lumped *m, const Instance *inst)
 {
-    return (!m->torque_mode && m->drive_speed != V(inst, drive_speed)) ||
-           (m->torque_mode && m->drive_torque != V(inst, drive_torque)) || m->mud_torque != V(inst, mud_torque) ||
+    return (!m->torque_mode && m->held.drive_speed != V(inst, drive_speed)) ||
+           (m->torque_mode && m->held.drive_torque != V(inst, drive_torque)) || m->held.mud_torque != V(inst, mud_torque) ||
            m->bit.hook_speed != V(inst, hook_speed) || bit_end_laws_differ(&m->bit, inst);
 }
 
@@ -203,12 +193,12 @@ static int restart_at_comm_point(Lumped *m)
 static void take_inputs(Lumped *m, const Instance *inst)
 {
     double t = m->t_comm;
-    m->theta_top0 = m->theta_top0 + m->drive_speed * (t - m->t_top);
+    m->theta_top0 = m->theta_top0 + m->held.drive_speed * (t - m->t_top);
     m->t_top = t;
     bit_end_rebase_hook(&m->bit, t, V(inst, hook_speed));
-    if (!m->torque_mode) m->drive_speed = V(inst, drive_speed);
-    m->drive_torque = V(inst, drive_torque);
-    m->mud_torque = V(inst, mud_torque);
+    if (!m->torque_mode) m->held.drive_speed = V(inst, drive_speed);
+    m->held.drive_torque = V(inst, drive_torque);
+    m->held.mud_torque = V(inst, mud_torque);
     bit_end_read_laws(&m->bit, inst);
 }
 
@@ -218,7 +208,7 @@ static void fill_outputs(Lumped *m, Instance *inst, double t)
     V(inst, surface_speed) = disc_speed(m, y, 0);
     V(inst, surface_torque) = m->n > 1 ? m->k[0] * (disc_angle(m, t, y, 0) - disc_angle(m, t, y, 1)) +
                                              m->c[0] * (disc_speed(m, y, 0) - disc_speed(m, y, 1))
-                                       : m->drive_torque;
+                                       : m->held.drive_torque;
     V(inst, twist) = disc_angle(m, t, y, 0) - y[m->ith[bit(m)]];
     V(inst, hook_load) = m->M * GRAVITY - (m->axial ? string_force(m, t, y) : m->bit.rock.wob0);
     bit_end_outputs(&m->bit, t, y);
@@ -273,8 +263,6 @@ static int lumped_lazy_output(Instance *inst, void *model, unsigned int vr, doub
 
 /* ---- FMU state ---------------------------------------------------------------------- */
 
-#define LUMPED_STATE_VERSION 2L
-
 static int lumped_save(Instance *inst, void *model, Writer *w)
 {
     Lumped *m = (Lumped *)model;
@@ -282,10 +270,7 @@ static int lumped_save(Instance *inst, void *model, Writer *w)
     /* record what the solver holds up to the communication point and restart
      * there, as a restored copy will */
     if (record_to(m, fmin(integrator_known_time(&m->loop), m->t_comm)) || restart_at_comm_point(m)) return 1;
-    model_state_put_head(w, LUMPED_STATE_VERSION, m->t_comm, m->y, MAX_STATES);
-    put_double(w, m->drive_speed);
-    put_double(w, m->drive_torque);
-    put_double(w, m->mud_torque);
+    model_state_put_head(w, LUMPED_STATE_VERSION, m->t_comm, m->y, MAX_STATES, &m->held);
     put_double(w, m->t_top);
     put_double(w, m->theta_top0);
     bit_end_save(&m->bit, w);
@@ -295,10 +280,7 @@ static int lumped_save(Instance *inst, void *model, Writer *w)
 static int lumped_restore(Instance *inst, void *model, Reader *r)
 {
     Lumped *m = (Lumped *)model;
-    if (model_state_get_head(inst, r, "lumped", LUMPED_STATE_VERSION, &m->t_comm, m->y, MAX_STATES)) return 1;
-    m->drive_speed = get_double(r);
-    m->drive_torque = get_double(r);
-    m->mud_torque = get_double(r);
+    if (model_state_get_head(inst, r, "lumped", LUMPED_STATE_VERSION, &m->t_comm, m->y, MAX_STATES, &m->held)) return 1;
     m->t_top = get_double(r);
     m->theta_top0 = get_double(r);
     if (bit_end_restore(&m->bit, r)) return 1;
@@ -422,7 +404,7 @@ static int steady_start(Lumped *m, double omega)
         torque = bit_end_steady_torque(&m->bit, &L, omega);
     }
     /* spring i carries the bit torque, the mud torque and the ground damping below it */
-    torque += m->mud_torque + m->cg[b] * omega;
+    torque += m->held.mud_torque + m->cg[b] * omega;
     for (i = b - 1; i >= 0; i--) {
         angle += torque / m->k[i];
         if (m->ith[i] >= 0) m->y[m->ith[i]] = angle;
@@ -431,7 +413,7 @@ static int steady_start(Lumped *m, double omega)
     }
     for (i = 0; i < m->n; i++)
         if (m->iw[i] >= 0) m->y[m->iw[i]] = omega;
-    if (!m->torque_mode) m->drive_speed = omega;
+    if (!m->torque_mode) m->held.drive_speed = omega;
     if (m->axial) {
         m->y[m->iu] = u;
         m->y[m->iv] = L.v;
@@ -462,9 +444,9 @@ static int lumped_create(Instance *inst, void **model)
     m->M = V(inst, axial_mass);
     m->ka = V(inst, axial_stiffness);
     m->ca = V(inst, axial_damping);
-    m->drive_torque = V(inst, drive_torque);
-    m->mud_torque = V(inst, mud_torque);
-    m->drive_speed = m->torque_mode ? 0.0 : V(inst, drive_speed);
+    m->held.drive_torque = V(inst, drive_torque);
+    m->held.mud_torque = V(inst, mud_torque);
+    m->held.drive_speed = m->torque_mode ? 0.0 : V(inst, drive_speed);
     m->t_top = m->t_comm = m->t0 = t0;
     m->dt = V(inst, wave_sample_time);
     if (bit_end_init(&m->bit, inst, &CHAIN_DRIVE, m, t0, m->dt)) return 1;
@@ -497,8 +479,9 @@ static int lumped_create(Instance *inst, void **model)
     /* long steps (torsion only) serve many communication points and samples each */
     config.cache_dense = 1;
     config.rhs = rhs;
-    config.roots = roots;
+    config.roots = bit_end_root_functions;
     config.user = m;
+    config.roots_user = &m->bit;
     if (integrator_init(&m->loop, inst, "lumped", &config, t0, m->y, &CHAIN_HOOKS, m, 0.0)) return 1;
     compute_frequencies(m, inst);
     fill_outputs(m, inst, t0);
@@ -507,10 +490,8 @@ static int lumped_create(Instance *inst, void **model)
 
 static void lumped_log_statistics(Instance *inst, void *model)
 {
-    Lumped *m = (Lumped *)model;
     (void)inst;
-    integrator_log_statistics(&m->loop, "lumped");
-    bit_end_log_statistics(&m->bit, "lumped");
+    bit_end_log_statistics(&((Lumped *)model)->bit, &((Lumped *)model)->loop, "lumped");
 }
 
 const ModelOps LUMPED_MODEL = MODEL_OPS(lumped, "lumped");

@@ -3,15 +3,18 @@
 
 #include "drillstring/models/model_common.h"
 
-void model_state_put_head(Writer *w, long version, double t_comm, const double *y, size_t n)
+void model_state_put_head(Writer *w, long version, double t_comm, const double *y, size_t n, const HeldInputs *held)
 {
     put_int(w, version);
     put_double(w, t_comm);
     put_doubles(w, y, n);
+    put_double(w, held->drive_speed);
+    put_double(w, held->drive_torque);
+    put_double(w, held->mud_torque);
 }
 
 int model_state_get_head(Instance *inst, Reader *r, const char *model, long version, double *t_comm, double *y,
-                         size_t n)
+                         size_t n, HeldInputs *held)
 {
     long saved = get_int(r);
     if (saved != version) {
@@ -21,6 +24,9 @@ int model_state_get_head(Instance *inst, Reader *r, const char *model, long vers
     }
     *t_comm = get_double(r);
     get_doubles(r, y, n);
+    held->drive_speed = get_double(r);
+    held->drive_torque = get_double(r);
+    held->mud_torque = get_double(r);
     return r->failed;
 }
 
