@@ -50,6 +50,21 @@ def test_topdrive_binary_exports_only_fmi_functions(tmp_path):
     assert symbols and all(s.startswith("fmi2") for s in symbols), symbols
 
 
+@pytest.mark.skipif(shutil.which("nm") is None, reason="needs binutils' nm")
+def test_topdrive_binary_links_no_solver(tmp_path):
+    """TopDrive's model has no ODEs: its binary carries neither the solver layer nor
+    SUNDIALS (the Drillstring binary, built the same way, does: the check can see them)."""
+    def solver_symbols(fmu, name):
+        with zipfile.ZipFile(fmu) as z:
+            so = z.extract(f"binaries/linux64/{name}.so", tmp_path / name)
+        out = subprocess.run(["nm", so], capture_output=True, text=True, check=True).stdout
+        return [line.split()[-1] for line in out.splitlines()
+                if line.split()[-1].startswith(("CVode", "SUN", "N_V", "solver_", "integrator_"))]
+
+    assert solver_symbols(FMU, "TopDrive") == []
+    assert len(solver_symbols(FMU.parent / "Drillstring.fmu", "Drillstring")) > 100
+
+
 def test_calculated_parameters_are_the_referred_inertia_and_the_table_torque_limit():
     v = initial_values({"gear_ratio": 4.0, "motor_inertia": 12.0, "table_inertia": 300.0,
                         "motor_torque_limit": 2e3}, ["drive_inertia", "table_torque_limit"], fmu=FMU)

@@ -17,13 +17,9 @@ static void formation_read(BitRock *b, const Instance *inst)
 
 static int formation_validate(Instance *inst)
 {
-    int bad = instance_require(inst, V(inst, axial_mass) > 0,
-                               "axial_mass = %g kg: must be > 0 when the bit moves axially (bit_rock_law)",
-                               V(inst, axial_mass));
-    bad |= instance_require(inst, V(inst, formation_stiffness) > 0,
+    return instance_require(inst, V(inst, formation_stiffness) > 0,
                             "formation_stiffness = %g N/m: must be > 0 for bit_rock_law = formation_contact",
                             V(inst, formation_stiffness));
-    return bad;
 }
 
 static double formation_penetration(const BitRock *b, DepthRecord *d, double gap, double x, double phi)

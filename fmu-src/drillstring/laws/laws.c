@@ -54,6 +54,10 @@ int laws_validate(Instance *inst, const char *model, int axial)
                                 "(use imposed_wob)",
                                 rock->name, model);
     bad |= friction->validate(inst);
+    if (rock->axial)
+        bad |= instance_require(inst, V(inst, axial_mass) > 0,
+                                "axial_mass = %g kg: must be > 0 when the bit moves axially (bit_rock_law)",
+                                V(inst, axial_mass));
     bad |= rock->validate(inst);
     return bad;
 }

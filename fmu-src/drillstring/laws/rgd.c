@@ -31,11 +31,8 @@ static void rgd_read(BitRock *b, const Instance *inst)
 
 static int rgd_validate(Instance *inst)
 {
-    int bad = instance_require(inst, V(inst, axial_mass) > 0,
-                               "axial_mass = %g kg: must be > 0 when the bit moves axially (bit_rock_law)",
-                               V(inst, axial_mass));
-    bad |= instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0 for bit_rock_law = rgd",
-                            V(inst, bit_radius));
+    int bad = instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0 for bit_rock_law = rgd",
+                               V(inst, bit_radius));
     bad |= instance_require(inst, V(inst, rgd_cutter_inclination) > 0,
                             "rgd_cutter_inclination = %g: must be > 0 for bit_rock_law = rgd",
                             V(inst, rgd_cutter_inclination));

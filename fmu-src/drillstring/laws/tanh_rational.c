@@ -6,12 +6,12 @@
 
 static void tanh_rational_read(Friction *f, const Instance *inst)
 {
-    f->radius = V(inst, bit_radius);
     f->k = V(inst, tob_coefficient);
     f->alpha1 = V(inst, alpha1);
     f->alpha2 = V(inst, alpha2);
 }
 
+/* the law scales with k, not the radius; a bit without a size is still refused, as for every friction law */
 static int tanh_rational_validate(Instance *inst)
 {
     return instance_require(inst, V(inst, bit_radius) > 0, "bit_radius = %g m: must be > 0", V(inst, bit_radius));
