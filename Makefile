@@ -103,7 +103,7 @@ fuzz: setup
 	$(FUZZ_BUILD)/fuzz_Drillstring $(FUZZ_LIMIT) -timeout=$(FUZZ_TIMEOUT) -rss_limit_mb=2048 \
 	  -artifact_prefix=$(CURDIR)/$(FUZZ_BUILD)/ -print_final_stats=1 $(FUZZ_BUILD)/corpus tests/fuzz/regressions
 
-# fmi-sim (crates.io, Rust) for the slow importer test tests/test_importers_fmisim.py:
+# fmi-sim (the Rust registry, Rust) for the slow importer test tests/test_importers_fmisim.py:
 # built from source by cargo (15-30 min on 2 cores), into $(BUILD)/fmi-sim
 FMI_SIM_VERSION := 0.7.0
 importers-slow:

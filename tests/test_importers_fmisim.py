@@ -1,8 +1,8 @@
-"""fmi-sim 0.7.0 (crates.io, the pure-Rust FMI simulator of the rust-fmi project,
+"""fmi-sim 0.7.0 (from the Rust package registry, the pure-Rust FMI simulator of the rust-fmi project,
 its own FMI 2.0 loader) runs the FMU through a 15 s stick-slip case; its CSV equals
 fmpy's run bit for bit (fmi-sim steps at t = k h, prints round-trip decimals).
 
-Slow: building fmi-sim from crates.io takes 15-30 minutes on the 2-core machine
+Slow: building fmi-sim from the Rust package registry takes 15-30 minutes on the 2-core machine
 (`make importers-slow`, into _build/fmi-sim); the test builds it when missing."""
 
 import csv
