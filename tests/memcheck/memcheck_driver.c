@@ -213,7 +213,7 @@ static const Case CASES[] = {
      0},
     {"steady start", {{VR_initial_state, InitialState_steady}, {0, 0}}, 0},
     {"tanh-rational bit", {{VR_friction_law, FrictionLaw_tanh_rational}, {0, 0}}, 0},
-    /* the axial laws: their contact roots come after the Karnopp pair */
+    /* the axial laws (refused by fe): their contact roots come after the Karnopp pair */
     {"rgd bit, 30 m/h", {{VR_bit_rock_law, BitRockLaw_rgd}, {VR_hook_speed, 30.0 / 3600.0}, {0, 0}}, 0},
     {"formation contact, 30 m/h",
      {{VR_bit_rock_law, BitRockLaw_formation_contact}, {VR_hook_speed, 30.0 / 3600.0}, {0, 0}},
@@ -287,7 +287,10 @@ static void stick_slip_case(int model, const char *model_name, const Case *k, do
     int changes;
     if (!a) return;
     if (initialize(a, model, k, &env)) {
-        CHECK(0, "%s/%s: initialization failed: %s", model_name, k->label, env.last_error);
+        /* the FE bit does not move axially: it refuses the axial laws, naming them */
+        int refused = model == ModelKind_fe && k->settings[0].vr == VR_bit_rock_law &&
+                      strstr(env.last_error, "bit_rock_law = ") && strstr(env.last_error, "model = fe");
+        CHECK(refused, "%s/%s: initialization failed: %s", model_name, k->label, env.last_error);
         fmi.FreeInstance(a);
         free(first), free(again), free(other);
         return;
