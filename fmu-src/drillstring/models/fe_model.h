@@ -1,0 +1,105 @@
+/* The finite-element drillstring's private interface (model fe, fe.c): the model
+ * struct and the functions its files share.  fe.c: inputs, stepping, FMU state
+ * and set-up; fe_equations.c: bit law, forces, right-hand side, Newton systems,
+ * the CVODE state and the outputs; fe_mesh.c: mesh, boundary conditions,
+ * assembly and the static state; fe_modes.c: eigenproblems and modal basis. */
+#ifndef FE_MODEL_H
+#define FE_MODEL_H
+
+#include <stddef.h>
+#include <stdlib.h>
+
+#include "drillstring/laws/law.h"
+#include "fmi2/instance.h"
+#include "solver/integrator.h"
+#include "drillstring/models/fe_element.h"
+#include "drillstring/models/fe_linalg.h"
+
+#define NE FE_ELEMENT_DOFS
+#define MAX_STABILIZERS 4
+
+enum { FAMILY_AXIAL, FAMILY_TORSION, FAMILY_BENDING, FAMILIES }; /* the blocks, in this order */
+
+typedef struct {
+    Instance *inst;
+    /* mesh */
+    int ne, nn;
+    FeElement *el;
+    FeMaterial mat;
+    double *me, *ke;           /* element matrices, 144 each */
+    int *free_of;              /* global dof (6 node + local) -> free index or -1 */
+    int *local_of;             /* free index -> local dof (FE_U ... FE_PHI) */
+    int n;                     /* free dofs, numbered family by family: axial, torsion, bending */
+    BlockLayout layout;        /* the linear system is block-diagonal: one band block per family */
+    int bit_phi, bit_u, top_phi; /* free indices; top_phi = -1 in speed mode */
+    double *M, *K, *G, *Mlu;   /* block-band (layout); G per unit spin speed */
+    double weight, neutral_height;
+    double mass_family[FAMILIES];
+    /* Without a lateral initial deflection the bending DOFs stay exactly zero (every
+     * bending force is proportional to a bending coordinate), so only the axial and
+     * torsional families are integrated: na nodal DOFs, or nm modes. */
+    int lateral;
+    int buckled;               /* the bending stiffness is not positive definite */
+    BlockLayout active;        /* the integrated blocks */
+    int na;
+    /* reduced order */
+    int reduced;
+    int modes[FAMILIES], mode_offset[FAMILIES], nm;
+    double *phi[FAMILIES];     /* family size x modes, M-orthonormal */
+    double *lambda;            /* nm: omega^2 */
+    double *Gm;                /* bending block of Phi^T G Phi */
+    double *phi_bit, *phi_top; /* nm: rows of Phi at bit_phi, top_phi */
+    /* Newton system */
+    double *A;                 /* block-band (full) or dense nm x nm (reduced) */
+    int *pivot;
+    double gamma;
+    /* drive, bit and inputs */
+    int torque_mode, coupling;
+    double jb, cb, jd, cd;
+    const FrictionLawOps *friction_law;
+    Friction friction;
+    double kf, x0, peak_speed;
+    int peak_known;
+    double omega_ref, theta_ref; /* speed mode: held table speed and top angle at t_comm */
+    double hook_v, hook_u;       /* held hook speed and hook displacement at t_comm */
+    double wob_static, wob_in, mud, drive_torque;
+    double omega_bending;        /* table speed of the bending frequencies */
+    int bending_done;
+    double bending[6];
+    /* state */
+    Integrator loop;
+    int ns;                      /* CVODE states: 2 na or 2 nm */
+    double *y;                   /* at t_comm */
+    double t_comm;
+    /* work, n each (yd: ns) */
+    double *x, *v, *a, *f, *r, *tmp, *yd;
+} Fe;
+
+static inline double *zeros(size_t n) { return (double *)calloc(n ? n : 1, sizeof(double)); }
+
+static inline int family_of(int local) { return local == FE_U ? FAMILY_AXIAL : local == FE_PHI ? FAMILY_TORSION : FAMILY_BENDING; }
+
+/* fe_equations.c */
+double peak_speed(const FrictionLawOps *law, const Friction *f);
+double wob_at(const Fe *m, double theta_bit);
+double bit_torque(const Fe *m, double wob, double w, double *slope);
+int rhs(double t, const double *y, double *ydot, void *user);
+int lin_setup(double t, const double *y, double gamma, void *user);
+int lin_solve(double *b, void *user);
+void fill_outputs(Fe *m, Instance *inst, double t);
+double stored_energy(Fe *m);
+void set_references(Fe *m, double omega, double hook);
+void set_state(Fe *m, const double *x, const double *v);
+
+/* fe_mesh.c */
+int build_mesh(Fe *m, Instance *inst);
+int assemble(Fe *m);
+int initial_nodal_state(Fe *m, Instance *inst, double *x, double *v);
+
+/* fe_modes.c */
+void family_block(const Fe *m, const double *b, int f, double *out);
+int family_frequencies(Fe *m, int f, int skip, double *omega, int count);
+int bending_frequencies(Fe *m);
+int build_modes(Fe *m, int nf);
+
+#endif
