@@ -62,8 +62,8 @@
 static void read_inputs(Fe *m, const Instance *inst)
 {
     Friction before = m->friction;
-    m->wob_in = V(inst, wob_setpoint);
-    m->mud = V(inst, mud_torque);
+    m->wob_setpoint = V(inst, wob_setpoint);
+    m->mud_torque = V(inst, mud_torque);
     m->drive_torque = V(inst, drive_torque);
     m->kf = V(inst, formation_stiffness);
     m->x0 = V(inst, depth_of_cut_amplitude);
@@ -79,10 +79,10 @@ static int rhs_inputs_changed(const Fe *m, const Instance *inst)
 {
     Friction f;
     friction_law_read(&f, inst);
-    return m->wob_in != V(inst, wob_setpoint) || m->mud != V(inst, mud_torque) ||
+    return m->wob_setpoint != V(inst, wob_setpoint) || m->mud_torque != V(inst, mud_torque) ||
            (m->torque_mode && m->drive_torque != V(inst, drive_torque)) || m->kf != V(inst, formation_stiffness) ||
            m->x0 != V(inst, depth_of_cut_amplitude) || memcmp(&f, &m->friction, sizeof f) != 0 ||
-           (!m->torque_mode && m->omega_ref != V(inst, drive_speed)) || m->hook_v != V(inst, hook_speed);
+           (!m->torque_mode && m->drive_speed != V(inst, drive_speed)) || m->hook_speed != V(inst, hook_speed);
 }
 
 /* ---- stepping ------------------------------------------------------------------------ */
@@ -100,8 +100,8 @@ static int fe_step(Instance *inst, void *model, double t_end)
     }
     if (integrator_advance(&m->loop, t_end, t_end) || !(y = integrator_state_at(&m->loop, t_end))) return 1;
     memcpy(m->y, y, sizeof(double) * (size_t)m->ns);
-    m->theta_ref += m->omega_ref * (t_end - m->t_comm);
-    m->hook_u += m->hook_v * (t_end - m->t_comm);
+    m->theta_ref += m->drive_speed * (t_end - m->t_comm);
+    m->hook_u += m->hook_speed * (t_end - m->t_comm);
     m->t_comm = t_end;
     fill_outputs(m, inst, t_end);
     return 0;
@@ -141,12 +141,12 @@ static int fe_save(Instance *inst, void *model, Writer *w)
     put_int(w, m->ns);
     put_double(w, m->t_comm);
     put_doubles(w, m->y, (size_t)m->ns);
-    put_double(w, m->omega_ref);
+    put_double(w, m->drive_speed);
     put_double(w, m->theta_ref);
-    put_double(w, m->hook_v);
+    put_double(w, m->hook_speed);
     put_double(w, m->hook_u);
-    put_double(w, m->wob_in);
-    put_double(w, m->mud);
+    put_double(w, m->wob_setpoint);
+    put_double(w, m->mud_torque);
     put_double(w, m->drive_torque);
     put_double(w, m->kf);
     put_double(w, m->x0);
@@ -176,12 +176,12 @@ static int fe_restore(Instance *inst, void *model, Reader *r)
     }
     m->t_comm = get_double(r);
     get_doubles(r, m->y, (size_t)m->ns);
-    m->omega_ref = get_double(r);
+    m->drive_speed = get_double(r);
     m->theta_ref = get_double(r);
-    m->hook_v = get_double(r);
+    m->hook_speed = get_double(r);
     m->hook_u = get_double(r);
-    m->wob_in = get_double(r);
-    m->mud = get_double(r);
+    m->wob_setpoint = get_double(r);
+    m->mud_torque = get_double(r);
     m->drive_torque = get_double(r);
     m->kf = get_double(r);
     m->x0 = get_double(r);

@@ -27,8 +27,8 @@ double peak_speed(const FrictionLawOps *law, const Friction *f)
 
 double wob_at(const Fe *m, double theta_bit)
 {
-    if (m->friction.law == FrictionLaw_tanh_rational) return m->wob_in + m->kf * m->x0 * (1.0 - sin(theta_bit));
-    return m->wob_in;
+    if (m->friction.law == FrictionLaw_tanh_rational) return m->wob_setpoint + m->kf * m->x0 * (1.0 - sin(theta_bit));
+    return m->wob_setpoint;
 }
 
 /* friction torque on the bit and its slope d/dw (karnopp_stribeck regularised) */
@@ -41,7 +41,7 @@ static int is_stuck(const Fe *m, double w) { return fabs(w) < m->peak_speed; }
 
 /* ---- nodal state and forces ---------------------------------------------------------- */
 
-static double reference_angle(const Fe *m, double t) { return m->theta_ref + m->omega_ref * (t - m->t_comm); }
+static double reference_angle(const Fe *m, double t) { return m->theta_ref + m->drive_speed * (t - m->t_comm); }
 
 static int integrated(const Fe *m, int f) { return f != FAMILY_BENDING || m->lateral; }
 
@@ -105,17 +105,17 @@ static void gather(const Fe *m, int e, const double *x, const double *v, double 
         int k = m->free_of[6 * e + j], local = j % FE_NODE_DOFS;
         q[j] = k >= 0 ? x[k] : 0.0;
         qd[j] = k >= 0 ? v[k] : 0.0;
-        if (local == FE_PHI) qd[j] += m->omega_ref;
-        if (local == FE_U) qd[j] += m->hook_v;
+        if (local == FE_PHI) qd[j] += m->drive_speed;
+        if (local == FE_U) qd[j] += m->hook_speed;
     }
 }
 
-static double gyro_speed(const Fe *m, const double *v) { return m->torque_mode ? v[m->top_phi] : m->omega_ref; }
+static double gyro_speed(const Fe *m, const double *v) { return m->torque_mode ? v[m->top_phi] : m->drive_speed; }
 
 /* f = every force on the free DOFs except -K x: bit, drive, gyroscopic, coupling */
 static void nodal_forces(Fe *m, double t, const double *x, const double *v, double *f)
 {
-    double w_bit = m->omega_ref + v[m->bit_phi], theta_bit = reference_angle(m, t) + x[m->bit_phi];
+    double w_bit = m->drive_speed + v[m->bit_phi], theta_bit = reference_angle(m, t) + x[m->bit_phi];
     double wob = wob_at(m, theta_bit), omega_g = gyro_speed(m, v);
     int i, e, j;
     if (m->lateral) {
@@ -124,7 +124,7 @@ static void nodal_forces(Fe *m, double t, const double *x, const double *v, doub
     } else {
         memset(f, 0, (size_t)m->n * sizeof *f);
     }
-    f[m->bit_phi] -= bit_torque(m, wob, w_bit, NULL) + m->cb * w_bit + m->mud;
+    f[m->bit_phi] -= bit_torque(m, wob, w_bit, NULL) + m->cb * w_bit + m->mud_torque;
     f[m->bit_u] -= wob - m->wob_static;
     if (m->torque_mode) f[m->top_phi] += m->drive_torque - m->cd * v[m->top_phi];
     if (m->coupling && m->lateral)
@@ -183,12 +183,12 @@ static void modal_add(const Fe *m, int k, double fk, double *acc)
 static void rhs_reduced_axial_torsional(Fe *m, double t, const double *y, double *ydot)
 {
     double *acc = ydot + m->nm;
-    double w_bit = m->omega_ref + modal_row(m, m->bit_phi, y + m->nm);
+    double w_bit = m->drive_speed + modal_row(m, m->bit_phi, y + m->nm);
     double wob = wob_at(m, reference_angle(m, t) + modal_row(m, m->bit_phi, y));
     int i;
     memcpy(ydot, y + m->nm, (size_t)m->nm * sizeof *ydot);
     for (i = 0; i < m->nm; i++) acc[i] = -m->lambda[i] * y[i];
-    modal_add(m, m->bit_phi, -(bit_torque(m, wob, w_bit, NULL) + m->cb * w_bit + m->mud), acc);
+    modal_add(m, m->bit_phi, -(bit_torque(m, wob, w_bit, NULL) + m->cb * w_bit + m->mud_torque), acc);
     modal_add(m, m->bit_u, -(wob - m->wob_static), acc);
     if (m->torque_mode)
         modal_add(m, m->top_phi, m->drive_torque - m->cd * modal_row(m, m->top_phi, y + m->nm), acc);
@@ -243,12 +243,12 @@ int lin_setup(double t, const double *y, double gamma, void *user)
     double w_bit, wob, slope, omega_g;
     int i, j;
     if (m->reduced && !m->lateral) {
-        w_bit = m->omega_ref + modal_row(m, m->bit_phi, y + m->nm);
+        w_bit = m->drive_speed + modal_row(m, m->bit_phi, y + m->nm);
         wob = wob_at(m, reference_angle(m, t) + modal_row(m, m->bit_phi, y));
         omega_g = 0.0;
     } else {
         nodal(m, y, m->x, m->v);
-        w_bit = m->omega_ref + m->v[m->bit_phi];
+        w_bit = m->drive_speed + m->v[m->bit_phi];
         wob = wob_at(m, reference_angle(m, t) + m->x[m->bit_phi]);
         omega_g = gyro_speed(m, m->v);
     }
@@ -338,7 +338,7 @@ void fill_outputs(Fe *m, Instance *inst, double t)
         else if (m->na < m->n) memset(m->a + m->na, 0, (size_t)(m->n - m->na) * sizeof *m->a);
     }
     theta_bit = m->theta_ref + m->x[m->bit_phi];
-    w_bit = m->omega_ref + m->v[m->bit_phi];
+    w_bit = m->drive_speed + m->v[m->bit_phi];
     wob = wob_at(m, theta_bit);
     V(inst, bit_speed) = w_bit;
     V(inst, bit_angle) = theta_bit;
@@ -351,12 +351,12 @@ void fill_outputs(Fe *m, Instance *inst, double t)
         V(inst, surface_torque) = m->drive_torque - m->cd * w_top - m->jd * m->a[m->top_phi];
         V(inst, twist) = m->x[m->top_phi] - m->x[m->bit_phi];
     } else {
-        V(inst, surface_speed) = m->omega_ref;
+        V(inst, surface_speed) = m->drive_speed;
         V(inst, surface_torque) = top_reaction(m, FE_PHI, m->x, m->a);
         V(inst, twist) = -m->x[m->bit_phi];
     }
     V(inst, bit_depth) = m->hook_u + m->x[m->bit_u];
-    V(inst, rop) = m->hook_v + m->v[m->bit_u];
+    V(inst, rop) = m->hook_speed + m->v[m->bit_u];
     V(inst, hook_load) = m->weight - m->wob_static - top_reaction(m, FE_U, m->x, m->a);
     V(inst, depth_of_cut) = m->friction.law == FrictionLaw_tanh_rational ? m->x0 * (1.0 - sin(theta_bit)) : 0.0;
     V(inst, bit_bounce) = 0.0;
@@ -383,7 +383,7 @@ double stored_energy(Fe *m)
             for (j = 0; j < NE; j++) e += 0.5 * (me[i * NE + j] * qd[i] * qd[j] + ke[i * NE + j] * q[i] * q[j]);
         if (m->coupling && m->lateral) e += fe_element_coupling_energy(&m->el[el], &m->mat, q, qd);
     }
-    w_bit = m->omega_ref + m->v[m->bit_phi];
+    w_bit = m->drive_speed + m->v[m->bit_phi];
     e += 0.5 * m->jb * w_bit * w_bit;
     if (m->torque_mode) e += 0.5 * m->jd * m->v[m->top_phi] * m->v[m->top_phi];
     return e;
@@ -423,11 +423,11 @@ void set_references(Fe *m, double omega, double hook)
 {
     double *dv = m->f; /* scratch */
     memset(dv, 0, (size_t)m->n * sizeof *dv);
-    if (!m->torque_mode && omega != m->omega_ref) reference_jump(m, FE_PHI, omega - m->omega_ref, dv);
-    if (hook != m->hook_v) reference_jump(m, FE_U, hook - m->hook_v, dv);
+    if (!m->torque_mode && omega != m->drive_speed) reference_jump(m, FE_PHI, omega - m->drive_speed, dv);
+    if (hook != m->hook_speed) reference_jump(m, FE_U, hook - m->hook_speed, dv);
     add_velocity(m, m->y, dv);
-    m->omega_ref = m->torque_mode ? 0.0 : omega;
-    m->hook_v = hook;
+    m->drive_speed = m->torque_mode ? 0.0 : omega;
+    m->hook_speed = hook;
 }
 
 /* nodal initial displacements and velocities -> CVODE state (modal: q = Phi^T M x) */

@@ -191,7 +191,7 @@ done:
  * static WOB); plus the lateral deflection */
 int initial_nodal_state(Fe *m, Instance *inst, double *x, double *v)
 {
-    double omega = V(inst, drive_speed), torque = 0.0, wob = m->wob_in, theta = 0.0;
+    double omega = V(inst, drive_speed), torque = 0.0, wob = m->wob_setpoint, theta = 0.0;
     int i, e, it, status;
     memset(x, 0, (size_t)m->n * sizeof *x);
     memset(v, 0, (size_t)m->n * sizeof *v);
@@ -200,7 +200,7 @@ int initial_nodal_state(Fe *m, Instance *inst, double *x, double *v)
         for (e = 0; e < m->ne; e++) compliance += m->el[e].length / (m->mat.shear * m->el[e].polar);
         for (it = 0; it < 3; it++) { /* the WOB law depends on the bit angle */
             wob = wob_at(m, theta);
-            torque = bit_torque(m, wob, omega, NULL) + m->cb * omega + m->mud;
+            torque = bit_torque(m, wob, omega, NULL) + m->cb * omega + m->mud_torque;
             theta = -torque * compliance;
         }
         for (e = 0; e < m->ne; e++) {
@@ -211,7 +211,7 @@ int initial_nodal_state(Fe *m, Instance *inst, double *x, double *v)
         }
         if (m->torque_mode)
             for (i = 0; i < m->layout.size[FAMILY_TORSION]; i++) v[m->layout.offset[FAMILY_TORSION] + i] = omega;
-        m->omega_ref = m->torque_mode ? 0.0 : omega;
+        m->drive_speed = m->torque_mode ? 0.0 : omega;
     }
     status = lateral_deflection(m, inst, x);
     m->buckled = status == 2;

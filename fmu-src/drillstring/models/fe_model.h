@@ -60,9 +60,11 @@ typedef struct {
     Friction friction;
     double kf, x0, peak_speed;
     int peak_known;
-    double omega_ref, theta_ref; /* speed mode: held table speed and top angle at t_comm */
-    double hook_v, hook_u;       /* held hook speed and hook displacement at t_comm */
-    double wob_static, wob_in, mud, drive_torque;
+    /* the held inputs carry their FMU variables' names */
+    double drive_speed, theta_ref; /* speed mode (torque mode: 0): held table speed, top angle at t_comm */
+    double hook_speed, hook_u;     /* held hook speed and hook displacement at t_comm */
+    double wob_setpoint, mud_torque, drive_torque;
+    double wob_static;             /* wob_setpoint at initialization */
     double omega_bending;        /* table speed of the bending frequencies */
     int bending_done;
     double bending[6];
