@@ -26,7 +26,8 @@ import numpy as np
 import scipy.linalg as sl
 from scipy.integrate import solve_ivp
 
-GRAVITY = 9.81
+# standard gravity, as the FMU (fmu-src/drillstring/constants.h); the thesis uses 9.81
+GRAVITY = 9.80665
 
 # Reference string A (thesis Table 5-1, physics.md)
 STRING_A = {

@@ -75,7 +75,7 @@ def test_neutral_point_is_where_the_weight_below_equals_the_wob():
     h < collar_length (100 kN on string A: 35.6 m)."""
     with Drillstring(friction_law="none", **STRING_A) as fmu:
         h = fmu.get("neutral_point_height")
-    assert h == pytest.approx(1e5 / (7850 * 9.81 * ref.section(0.2286, 0.0762)[0]), rel=1e-12)
+    assert h == pytest.approx(1e5 / (7850 * ref.GRAVITY * ref.section(0.2286, 0.0762)[0]), rel=1e-12)
 
 
 def test_torsional_frequencies_converge_from_above_as_the_mesh_is_refined():

@@ -7,9 +7,6 @@
 #include "drillstring/models/fe_model.h"
 #include "drillstring/models/string_section.h"
 
-/* the thesis' g (the other models use standard gravity, constants.h) */
-#define FE_GRAVITY 9.81
-
 /* ---- mesh and assembly ----------------------------------------------------------------- */
 
 static int nearest_node(const Fe *m, double depth)
@@ -47,13 +44,13 @@ int build_mesh(Fe *m, Instance *inst)
         el->area = PI / 4.0 * (od * od - id * id);
         el->inertia = PI / 64.0 * (pow(od, 4) - pow(id, 4));
         el->polar = section_polar_moment(od, id);
-        m->weight += rho * FE_GRAVITY * el->area * el->length;
+        m->weight += rho * GRAVITY * el->area * el->length;
     }
     /* static axial force from the bit up: weight below minus the static WOB */
     m->neutral_height = -1.0;
     for (e = m->ne - 1; e >= 0; e--) {
         FeElement *el = &m->el[e];
-        double w = rho * FE_GRAVITY * el->area * el->length;
+        double w = rho * GRAVITY * el->area * el->length;
         el->tension_bottom = below - m->wob_static;
         el->tension_top = below + w - m->wob_static;
         if (m->neutral_height < 0 && el->tension_top >= 0)
