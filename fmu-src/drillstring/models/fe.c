@@ -55,6 +55,7 @@
 #include "fmi2/serialize.h"
 #include "solver/integrator.h"
 #include "drillstring/models/fe_model.h"
+#include "drillstring/models/model_common.h"
 #include "drillstring/models/string_section.h"
 
 /* ---- inputs --------------------------------------------------------------------------- */
@@ -302,7 +303,7 @@ static int fe_build(Instance *inst, Fe *m, double wob_static, double omega_bendi
     set_references(m, V(inst, drive_speed), V(inst, hook_speed));
 
     memset(&config, 0, sizeof config);
-    config.rtol = inst->tolerance > 0 ? fmin(inst->tolerance, V(inst, rel_tolerance)) : V(inst, rel_tolerance);
+    config.rtol = model_relative_tolerance(inst);
     /* absolute tolerances from typical magnitudes: 1 rad of twist, 1 mm axially and
      * laterally, 1e-5 rad of bending rotation (and per second for the rates); modal
      * coordinates carry the square root of their family's mass */
@@ -348,14 +349,4 @@ static void fe_log_statistics(Instance *inst, void *model)
     integrator_log_statistics(&((Fe *)model)->loop, ((Fe *)model)->reduced ? "fe reduced order" : "fe");
 }
 
-const ModelOps FE_MODEL = {
-    .name = "fe",
-    .validate = fe_validate,
-    .create = fe_create,
-    .step = fe_step,
-    .lazy_output = fe_lazy_output,
-    .save = fe_save,
-    .restore = fe_restore,
-    .log_statistics = fe_log_statistics,
-    .free = fe_free,
-};
+const ModelOps FE_MODEL = MODEL_OPS(fe, "fe");
