@@ -6,10 +6,11 @@ BUILD ?= _build
 FMU ?= dist/Drillstring.fmu
 TOPDRIVE_FMU ?= $(dir $(FMU))TopDrive.fmu
 SSP ?= examples/drilling_system.ssp
-# maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j); clang: make fuzz (libFuzzer)
-DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless clang
+# maven + JDK 17: the FMI4j importer test (tests/importers/fmi4j); clang: make fuzz (libFuzzer);
+# clang-format (14 on Debian 12): make lint / make format
+DEBIAN_PACKAGES := libsundials-dev cmake gcc make python3-venv valgrind maven openjdk-17-jdk-headless clang clang-format
 
-.PHONY: all setup system-packages fmu demo test test-slow bench bench-instructions docs clean check-memory crosscheck importers importers-slow fuzz soak
+.PHONY: all setup system-packages fmu demo test test-slow bench bench-instructions docs clean check-memory crosscheck importers importers-slow fuzz soak lint format
 
 all: fmu
 
@@ -126,6 +127,22 @@ bench: fmu
 BENCH_COMPARE ?=
 bench-instructions: fmu
 	$(PY) bench/callgrind_bench.py --fmu-dir $(BUILD)/fmu $(if $(BENCH_COMPARE),--compare $(BENCH_COMPARE))
+
+# Style: clang-format (.clang-format) over the C sources, ruff (ruff.toml, pinned in
+# requirements.txt) over the Python.  `make lint` only checks (CI runs it; no FMU needed),
+# `make format` rewrites the files in place.
+C_SOURCES = $(shell find fmu-src -name '*.[ch]' | sort) $(wildcard tests/fuzz/*.c tests/memcheck/*.c bench/*.c)
+PY_SOURCES := python-harness tests bench build modelDescription docs
+RUFF := $(VENV)/bin/ruff
+lint: setup
+	clang-format --dry-run --Werror $(C_SOURCES)
+	$(RUFF) check $(PY_SOURCES)
+	$(RUFF) format --check $(PY_SOURCES)
+
+format: setup
+	clang-format -i $(C_SOURCES)
+	$(RUFF) check --fix-only -q --select I $(PY_SOURCES)
+	$(RUFF) format $(PY_SOURCES)
 
 # docs/interface.md from the variable tables; docs/figures/*.png from the FMU against
 # the independent references of tests/ (about 30 s)

@@ -51,9 +51,9 @@ BUILD = ROOT / "_build" / "bench"
 sys.path.insert(0, str(ROOT / "bench"))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from run_bench import BenchError, build_driver  # noqa: E402
-from run_axial_bench import axial_cases, driver_args  # noqa: E402
 import fe_bench  # noqa: E402
+from run_axial_bench import axial_cases, driver_args  # noqa: E402
+from run_bench import BenchError, build_driver  # noqa: E402
 
 FE_CASES = ("full", "reduced 12")  # fe_bench.CASES keys: full order with coupling, 12 modes
 

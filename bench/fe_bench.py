@@ -81,8 +81,8 @@ def run_fmpy(stop, step):
 def run_scipy(stop):
     """solve_ivp BDF of the axial + torsional families (the FMU's 'full' case without
     its unexcited bending DOFs), thesis law, WOB on the bit, analytic Jacobian."""
-    import scipy.linalg as sl
     from scipy.integrate import solve_ivp
+
     import fe_reference as ref
     p, omega, wob, kf, x0, k = ref.STRING_A, 100 * RPM, 1e5, 25e6, 1e-3, 0.04
     m, kk, _, fam, _ = ref.assemble(p, wob=wob)
@@ -92,8 +92,10 @@ def run_scipy(stop):
     bit_u, bit_phi = nu - 1, n - 1
     minv = np.linalg.inv(m)
     a = -minv @ kk
-    f = lambda w: np.tanh(w) + 2 * w / (1 + w * w)
-    df = lambda w: 1 / np.cosh(w) ** 2 + 2 * (1 - w * w) / (1 + w * w) ** 2
+    def f(w):
+        return np.tanh(w) + 2 * w / (1 + w * w)
+    def df(w):
+        return 1 / np.cosh(w) ** 2 + 2 * (1 - w * w) / (1 + w * w) ** 2
 
     def rhs(t, y):
         x, v = y[:n], y[n:]
@@ -114,11 +116,11 @@ def run_scipy(stop):
         j[n:, n + bit_phi] = -minv[:, bit_phi] * k * (wob + load) * df(w_bit)
         return j
 
-    comp = np.cumsum([l / (p["shear_modulus"] * jp) for l, _, _, jp in ref.mesh(p)])
+    comp = np.cumsum([le / (p["shear_modulus"] * jp) for le, _, _, jp in ref.mesh(p)])
     torque = k * (wob + kf * x0) * f(omega)
     y0 = np.zeros(2 * n)
     y0[nu:n] = -torque * comp
-    y0[:nu] = -kf * x0 * np.cumsum([l / (p["youngs_modulus"] * ar) for l, ar, _, _ in ref.mesh(p)])
+    y0[:nu] = -kf * x0 * np.cumsum([le / (p["youngs_modulus"] * ar) for le, ar, _, _ in ref.mesh(p)])
     t0 = time.perf_counter()
     sol = solve_ivp(rhs, (0, stop), y0, method="BDF", jac=jac, rtol=1e-6, atol=1e-9)
     wall = time.perf_counter() - t0
@@ -137,7 +139,8 @@ def main():
     for _ in range(args.repeat):
         for name, setters in CASES.items():
             rtf[name].append(run_c(exe, setters, args.stop, args.step)["realtime_factor"])
-    out = {"load_average": os.getloadavg(), "c_driver_realtime_factor": {n: statistics.median(v) for n, v in rtf.items()},
+    out = {"load_average": os.getloadavg(),
+           "c_driver_realtime_factor": {n: statistics.median(v) for n, v in rtf.items()},
            "c_driver_runs": rtf, "fmpy_realtime_factor_full": run_fmpy(args.stop, args.step)}
     scipy_rtf, nfev, status = run_scipy(args.scipy_stop)
     out["scipy_bdf_realtime_factor"] = scipy_rtf

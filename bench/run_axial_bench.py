@@ -33,8 +33,8 @@ BUILD = ROOT / "_build" / "bench"
 sys.path.insert(0, str(ROOT / "bench"))
 sys.path.insert(0, str(ROOT / "tests" / "support"))
 
-from run_bench import BenchError, build_driver  # noqa: E402
 from lumped_cases import FEED, THREE_DOF  # noqa: E402
+from run_bench import BenchError, build_driver  # noqa: E402
 
 RPM = math.pi / 30
 TARGETS = {"lumped": 5000.0, "dlpm": 1000.0}

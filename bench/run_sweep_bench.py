@@ -158,8 +158,8 @@ def package_path(package):
 
 
 def throughput(args, package, spec):
-    from drillsim.sweeps.sweep import run_sweep
     from drillsim.sweeps.executor import ExecutorSpec
+    from drillsim.sweeps.sweep import run_sweep
     runs = {"sequential": [], "1 worker": [], "2 workers": []}
     modes = [("sequential", 0), ("1 worker", 1), ("2 workers", 2)]
     reference = None
@@ -196,8 +196,8 @@ def throughput(args, package, spec):
 
 def study(package):
     from drillsim.sweeps.critical_speed import run_critical_speed
-    from drillsim.sweeps.spec import load_sweep
     from drillsim.sweeps.executor import ExecutorSpec
+    from drillsim.sweeps.spec import load_sweep
     spec = load_sweep(ROOT / "examples" / "sweeps" / "dlpm_table2.toml", package_path(package))
     out = BUILD / "dlpm_table2"
     s = run_critical_speed(spec, out, package, ExecutorSpec(workers=2), progress=False,
@@ -214,7 +214,7 @@ def study(package):
 
 def report(result):
     m, t = result["machine"], result["throughput"]
-    lines = [f"# Sweep benchmark", "",
+    lines = ["# Sweep benchmark", "",
              f"{m['cores']} cores, {m['cpu']}, Python {m['python']}; load average "
              f"{m['loadavg_start'][0]:.2f} at start, {m['loadavg_end'][0]:.2f} at end "
              f"(the machine is shared). Revision {m['git']}.", "",

@@ -62,7 +62,8 @@ def dlpm_figure():
           f"{ref['stuck'][late_ref].mean():.4f}), peak {got['bit_speed'][late].max():.3f} rad/s (reference "
           f"{ref['bit_speed'][late_ref].max():.3f}), bit speed RMS difference 0-40 s {rms:.4f} rad/s")
     fig, (ax, dx) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
-    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75", label="numpy reference (tests/support/reference_dlpm.py)")
+    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75",
+            label="numpy reference (tests/support/reference_dlpm.py)")
     ax.plot(got["time"], got["bit_speed"], lw=0.9, color="C0", label="FMU, model = dlpm")
     ax.axhline(omega, color="C3", lw=0.8, ls="--", label="table speed 60 RPM")
     ax.set_ylabel("bit speed [rad/s]")
@@ -84,7 +85,8 @@ def lumped_figure():
           f"{ref['stuck'][late_ref].mean():.4f}), peak {got['bit_speed'][late].max():.4f} rad/s (reference "
           f"{ref['bit_speed'][late_ref].max():.4f})")
     fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75", label="solve_ivp reference, bit (tests/support/reference_lumped.py)")
+    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75",
+            label="solve_ivp reference, bit (tests/support/reference_lumped.py)")
     ax.plot(got["time"], got["bit_speed"], lw=0.9, color="C0", label="FMU, model = lumped, bit")
     ax.plot(got["time"], got["surface_speed"], lw=0.9, color="C2", label="FMU, drive (disc 1)")
     ax.set_xlabel("time [s]")

@@ -49,7 +49,8 @@ def test_hook_speed_step_reaches_the_bit_after_the_axial_travel_time():
 def bar_frequencies(tip_mass, n=5):
     """Roots of Z cos(w tau) = w M sin(w tau): a bar clamped at the top with a tip
     mass at the free bottom (same form as the torsional frequency equation)."""
-    f = lambda w: Z_AX * math.cos(w * TAU_AX) - w * tip_mass * math.sin(w * TAU_AX)
+    def f(w):
+        return Z_AX * math.cos(w * TAU_AX) - w * tip_mass * math.sin(w * TAU_AX)
     grid = np.linspace(1e-6, 80.0, 80001)
     vals = [f(w) for w in grid]
     roots = [brentq(f, a, b, xtol=1e-13) for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:])
@@ -84,7 +85,8 @@ def test_energy_audit_closes_with_axial_waves(collar_length):
         e0 = fmu.get("string_energy")
         r = fmu.run(12.0, h=h, outputs=outs)
         e1 = fmu.get("string_energy")
-    trap = lambda y: float(np.sum(0.5 * (y[1:] + y[:-1])) * h)
+    def trap(y):
+        return float(np.sum(0.5 * (y[1:] + y[:-1])) * h)
     drive = trap(r["surface_torque"] * r["surface_speed"])
     axial_in = trap((weight - W0 - r["hook_load"]) * FEED + W0 * r["rop"])
     bit = trap(r["tob"] * r["bit_speed"]) + trap(r["wob"] * r["rop"])
@@ -158,7 +160,8 @@ STATE_CONFIGS = {
                   lambda t: {"drive_speed": 6.0 + 0.5 * math.sin(0.7 * t),
                              "hook_speed": FEED * (1 + 0.3 * math.sin(1.1 * t))}),
     "rgd": (dict(AD, drive_speed=60 * RPM),
-            lambda t: {"drive_speed": 60 * RPM * (1 + 0.05 * math.sin(0.5 * t)), "wob_setpoint": 500.0 * (1 + math.sin(t))}),
+            lambda t: {"drive_speed": 60 * RPM * (1 + 0.05 * math.sin(0.5 * t)),
+                       "wob_setpoint": 500.0 * (1 + math.sin(t))}),
 }
 
 

@@ -164,8 +164,8 @@ def test_errors_and_warnings_reach_the_logger_with_status_and_category_whatever_
     callbacks = fmi2CallbackFunctions()
     callbacks.logger = fmi2CallbackLoggerTYPE(lambda e, n, s, c, m: received.append((s, c.decode(), m.decode())))
     slave.dll.fmi2Instantiate.restype = ctypes.c_void_p
-    component = slave.dll.fmi2Instantiate(b"w", 1, md.guid.encode(), b"http://example.org/a%20b", ctypes.byref(callbacks),
-                                          0, 0)
+    component = slave.dll.fmi2Instantiate(b"w", 1, md.guid.encode(), b"http://example.org/a%20b",
+                                          ctypes.byref(callbacks), 0, 0)
     assert component
     slave.dll.fmi2FreeInstance(ctypes.c_void_p(component))
     assert len(received) == 1

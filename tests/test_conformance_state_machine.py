@@ -15,8 +15,18 @@ from ctypes import POINTER, byref, c_size_t
 
 import pytest
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (fmi2Boolean, fmi2FMUstate, fmi2Integer, fmi2LastSuccessfulTime, fmi2Real, fmi2Status,
-                       fmi2String, fmi2Terminated, fmi2True, fmi2ValueReference)
+from fmpy.fmi2 import (
+    fmi2Boolean,
+    fmi2FMUstate,
+    fmi2Integer,
+    fmi2LastSuccessfulTime,
+    fmi2Real,
+    fmi2Status,
+    fmi2String,
+    fmi2Terminated,
+    fmi2True,
+    fmi2ValueReference,
+)
 
 from fmu_session import Drillstring
 

@@ -51,7 +51,8 @@ def test_buckling_string_without_lateral_excitation_runs_with_a_warning():
 
 @pytest.mark.parametrize("params, needle", [
     (dict(STRING_A, fe_modes=25), "fe_modes = 25: must be at most the number of elements (24)"),
-    (dict(STRING_A, stabilizer_2_height=1300.0), "stabilizer_2_height = 1300 m: must be below the string length 1200 m"),
+    (dict(STRING_A, stabilizer_2_height=1300.0),
+     "stabilizer_2_height = 1300 m: must be below the string length 1200 m"),
     (dict(STRING_A, fe_collar_elements=0), "fe_collar_elements = 0: must be >= 1 when collar_length = 200 m > 0"),
     (dict(STRING_A, pipe_id=0.13), "pipe_id = 0.13 m: must be smaller than pipe_od = 0.127 m"),
     (dict(STRING_A, drive_mode="torque", drive_inertia=0.0), "drive_inertia = 0 kg.m2: must be > 0 in torque mode"),

@@ -9,16 +9,14 @@ exactly to t + h (stick-slip amplifies a one-ulp change of the communication poi
 to 1e-5 rad/s within 15 s, so the replay must use libcosim's own doubles)."""
 
 import numpy as np
-
-from fmu_session import FMU_PATH, unzipped_fmu
-from importer_reference import BOOLS, REALS, STEPS, WAVES, assert_identical, fmpy_run, wave_value
-
-from libcosimpy.CosimEnums import CosimVariableType
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 from libcosimpy.CosimManipulator import CosimManipulator
 from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy.CosimSlave import CosimLocalSlave
+
+from fmu_session import FMU_PATH, unzipped_fmu
+from importer_reference import BOOLS, REALS, STEPS, WAVES, assert_identical, fmpy_run, wave_value
 
 DT_NS = 1_000_000  # 1 ms
 

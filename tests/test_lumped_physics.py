@@ -50,7 +50,8 @@ def test_navarro_lopez_torque_driven_stick_slip_matches_scipy_reference():
 def steady_speed(torque, wob=WOB, damping=425.0 + 50.0):
     """Closed form: a torque-driven chain turning uniformly has no spring or
     inter-disc damper work; T = (C_table + C_bit) w + R W (mu_c + (mu_s - mu_c) e^(-gamma w))."""
-    f = lambda w: damping * w + R_BIT * wob * (MU_C + (MU_S - MU_C) * math.exp(-GAMMA * w)) - torque
+    def f(w):
+        return damping * w + R_BIT * wob * (MU_C + (MU_S - MU_C) * math.exp(-GAMMA * w)) - torque
     # the upper root, above the minimum of f where friction stops weakening faster than damping grows
     w_min = math.log(GAMMA * R_BIT * wob * (MU_S - MU_C) / damping) / GAMMA
     return brentq(f, w_min, 1e3)
@@ -140,7 +141,8 @@ def test_energy_audit_closes_with_axial_work():
         e0 = fmu.get("string_energy")
         r = fmu.run(23.0, h=h, outputs=outs)
         e1 = fmu.get("string_energy")
-    trap = lambda y: float(np.sum(0.5 * (y[1:] + y[:-1])) * h)
+    def trap(y):
+        return float(np.sum(0.5 * (y[1:] + y[:-1])) * h)
     drive = trap(r["surface_torque"] * r["surface_speed"])
     axial_in = trap((M * G - r["hook_load"] - W0) * V + W0 * r["rop"])
     bit = trap(r["tob"] * r["bit_speed"]) + trap(r["wob"] * r["rop"])

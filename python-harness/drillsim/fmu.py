@@ -55,6 +55,7 @@ _PERMANENT_LOGGER = []
 def restore_logger_proxy():
     """Point fmpy's process-wide logger proxy at a callback that never goes away."""
     import ctypes
+
     from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
     from fmpy.logging import addLoggerProxy
 

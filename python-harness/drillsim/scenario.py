@@ -51,8 +51,7 @@ import math
 import tomllib
 from pathlib import Path
 
-from . import components as comp
-from . import controllers
+from . import components as comp, controllers
 from .schedule import Schedule
 
 __all__ = ["ScenarioError", "Scenario", "load_scenario", "parse_scenario", "run_scenario",

@@ -5,12 +5,11 @@ import math
 
 import pytest
 
-from sweep_cases import drillsim, package, spec_of, ROOT
-
 import drillsim.sweeps.critical_speed as cs
 from drillsim.fmu import simulate
 from drillsim.indices import stick_slip_indices
 from drillsim.sweeps.executor import ExecutorSpec
+from sweep_cases import ROOT, drillsim, package, spec_of
 
 SMALL_STUDY = ROOT / "examples" / "sweeps" / "critical_speed_small.toml"
 

@@ -10,8 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from drillsim import components as c
-from drillsim import fmu
+from drillsim import components as c, fmu
 from drillsim.master import HARNESS_SIGNALS, result_units, simulate_system
 from drillsim.schedule import Schedule
 

@@ -24,12 +24,11 @@ import threading
 import time
 
 import numpy as np
-import pytest
 
 from drillsim import components, hil, results
 from drillsim.master import simulate_system
 from drillsim.scenario import load_scenario, run_scenario
-from harness_cli import EXAMPLES, HARNESS, drillsim, env
+from harness_cli import EXAMPLES, drillsim, env
 
 
 def start_controller(*extra):

@@ -4,11 +4,9 @@ import math
 
 import numpy as np
 
-from sweep_cases import drillsim, package, spec_of
-
-from drillsim.sweeps.bifurcation import bifurcation_settings, find_peaks, read_bifurcation, \
-    run_bifurcation
+from drillsim.sweeps.bifurcation import bifurcation_settings, find_peaks, read_bifurcation, run_bifurcation
 from drillsim.sweeps.executor import ExecutorSpec
+from sweep_cases import drillsim, package, spec_of
 
 RPM = math.pi / 30
 

@@ -9,16 +9,14 @@ import subprocess
 import sys
 import time
 
-import numpy as np
 import psutil
 import pytest
 
-from sweep_cases import LONGER_SWEEP, SMALL_SWEEP, dask_command, drillsim, env, package, spec_of
-
 from drillsim.fmu import simulate
 from drillsim.indices import stick_slip_indices
-from drillsim.sweeps.sweep import run_sweep
 from drillsim.sweeps.executor import ExecutorSpec
+from drillsim.sweeps.sweep import run_sweep
+from sweep_cases import LONGER_SWEEP, SMALL_SWEEP, dask_command, drillsim, env, package, spec_of
 
 
 def rows(path):
@@ -212,6 +210,7 @@ def test_a_point_that_kills_its_worker_is_recorded_failed_and_the_rest_finish(tm
     would) ends as a 'failed' row naming the dead worker; the nanny restarts the worker
     and the other points finish."""
     import dask
+
     from drillsim.sweeps.executor import Job, run_jobs
     from drillsim.sweeps.store import ResultStore
     store = ResultStore(tmp_path / "crash.csv", ["x"], [("y", "")], {"test": 1})

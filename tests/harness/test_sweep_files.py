@@ -5,10 +5,9 @@ import tomllib
 
 import pytest
 
-from sweep_cases import ROOT, SMALL_SWEEP, drillsim, package, spec_of
-
 from drillsim.sweeps.spec import SweepError, base_scenario_from_toml, load_sweep
 from drillsim.sweeps.worker import unpacked_fmu
+from sweep_cases import ROOT, SMALL_SWEEP, drillsim, package, spec_of
 
 EXAMPLES = sorted((ROOT / "examples" / "sweeps").glob("*.toml"))
 

@@ -183,7 +183,8 @@ def torsional_transient(p, omega, t_end, wob=1e5, kf=25e6, x0=1e-3, k=0.04, alph
     mt, kt = m[np.ix_(t, t)], kk[np.ix_(t, t)]
     minv = np.linalg.inv(mt)
     n = len(t)
-    f = lambda w: np.tanh(w) + alpha1 * w / (1 + alpha2 * w * w)
+    def f(w):
+        return np.tanh(w) + alpha1 * w / (1 + alpha2 * w * w)
 
     def rhs(time, y):
         x, v = y[:n], y[n:]

@@ -52,18 +52,18 @@ def characteristic_matrix(lam, chain, axial, law, omega, v):
     blades, a, eps, zeta = law
     tau = 2 * math.pi / (blades * omega)
     D = np.zeros(lam.shape[:-2] + (m + 1, m + 1), complex)
-    l = lam[..., 0, 0]
+    s = lam[..., 0, 0]
     for i in range(m):
         # disc i+2 of the chain: spring/damper k[i], c[i] above it, k[i+1], c[i+1] below
-        D[..., i, i] = l * l * J[i] + l * cg[i] + (k[i] + l * c[i])
+        D[..., i, i] = s * s * J[i] + s * cg[i] + (k[i] + s * c[i])
         if i + 1 < m:
-            D[..., i, i] += k[i + 1] + l * c[i + 1]
-            D[..., i, i + 1] = D[..., i + 1, i] = -(k[i + 1] + l * c[i + 1])
-    g = blades * (1 - np.exp(-l * tau))
+            D[..., i, i] += k[i + 1] + s * c[i + 1]
+            D[..., i, i + 1] = D[..., i + 1, i] = -(k[i + 1] + s * c[i + 1])
+    g = blades * (1 - np.exp(-s * tau))
     Td, Wd = 0.5 * eps * a * a, zeta * eps * a
     D[..., m - 1, m] += Td * g
     D[..., m - 1, m - 1] += -Td * g * v / omega
-    D[..., m, m] = M * l * l + ca * l + ka + Wd * g
+    D[..., m, m] = M * s * s + ca * s + ka + Wd * g
     D[..., m, m - 1] = -Wd * g * v / omega
     return D
 
@@ -131,8 +131,8 @@ def distributed_roots(tor, ax, bha, law, omega, v, re=(0.0, 3.0), im=(0.5, 150.0
     def f(z):
         return distributed_determinant(z, tor, ax, bha, law, omega, v)
 
-    R, I = np.meshgrid(np.linspace(*re, n_re), np.linspace(*im, n_im), indexing="ij")
-    Z = R + 1j * I
+    zr, zi = np.meshgrid(np.linspace(*re, n_re), np.linspace(*im, n_im), indexing="ij")
+    Z = zr + 1j * zi
     F = np.abs(f(Z))
     roots = []
     for z in Z[F == minimum_filter(F, size=5)]:

@@ -57,6 +57,7 @@ def package():
 
 def spec_of(text, path="test.toml"):
     import tomllib
+
     from drillsim.sweeps.spec import parse_sweep
     return parse_sweep(tomllib.loads(text), package(), path)
 

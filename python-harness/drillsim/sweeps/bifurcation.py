@@ -32,8 +32,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..fmu import variable_map
-from .spec import SweepError, check_keys, check_number, manifest, unit_conversion
 from .executor import ExecutorSpec, point_jobs, run_jobs
+from .spec import SweepError, check_keys, check_number, manifest, unit_conversion
 from .store import ResultStore
 from .worker import FmuPackage
 

@@ -169,10 +169,10 @@ def add_sweep_commands(sub):
 
 
 def _prepare(args):
-    from .spec import load_sweep
-    from .executor import ExecutorSpec
-    from .worker import FmuPackage
     from ..fmu import default_fmu_path
+    from .executor import ExecutorSpec
+    from .spec import load_sweep
+    from .worker import FmuPackage
     if args.workers is not None and args.workers < 0:
         raise _Usage(f"--workers {args.workers}: give 0 or more")
     if args.max_points is not None and args.max_points < 0:
@@ -237,7 +237,7 @@ def _cmd_sweep(args):
 
 def _cmd_critical(args):
     def body():
-        from .critical_speed import run_critical_speed, format_table
+        from .critical_speed import format_table, run_critical_speed
         spec, out, common = _prepare(args)
         s = run_critical_speed(spec, out, plots=not args.no_plots, **common)
         if s["done"] == s["points"]:

@@ -115,6 +115,7 @@ def _drillsim_version():
     """Runs on each worker: the modules a point needs must import there (and are then
     imported, so the first point does not pay for it)."""
     import importlib
+
     import drillsim
     for name in ("worker", "store", "executor", "spec", "sweep", "critical_speed", "bifurcation"):
         importlib.import_module(f"drillsim.sweeps.{name}")

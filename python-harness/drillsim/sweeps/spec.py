@@ -129,8 +129,8 @@ def base_scenario_from_toml(table, md=None, where="[base]"):
     ----------
     table : dict
         Keys ``stop_time``, ``step_size``, ``transient`` [s] (all required),
-        ``time_limit`` [s of wall clock per run, optional] and ``start_values`` (a table: name -> number, enumeration item name, or
-        ``{value = X, unit = "rpm"}``).
+        ``time_limit`` [s of wall clock per run, optional] and ``start_values`` (a table: name -> number,
+        enumeration item name, or ``{value = X, unit = "rpm"}``).
     md : fmpy ModelDescription, optional
         Of the FMU the sweep runs (names, units, enumeration items are checked);
         default the FMU at :func:`drillsim.fmu.default_fmu_path`.
