@@ -66,8 +66,14 @@ def cases(args):
     for key in FE_CASES:
         params = {name: value for _, name, value in fe_bench.BASE + fe_bench.CASES[key]}
         label = {"full": "FE full order (140 DOF), coupling on", "reduced 12": "FE reduced, 12 modes"}[key]
-        out.append((f"{label}, string A, 100 RPM (fe_bench.py '{key}')", params, [],
-                    args.fe_stop if key == "full" else args.fe_reduced_stop))
+        out.append(
+            (
+                f"{label}, string A, 100 RPM (fe_bench.py '{key}')",
+                params,
+                [],
+                args.fe_stop if key == "full" else args.fe_reduced_stop,
+            )
+        )
     return out
 
 
@@ -76,12 +82,19 @@ TOTALS = re.compile(r"^(?:totals|summary):\s*(\d+)", re.M)
 
 def callgrind(cmd, out_file):
     """Runs cmd under callgrind; returns (total Ir, the driver's JSON line)."""
-    vg = ["valgrind", "--tool=callgrind", "--quiet", "--toggle-collect=qsort", "--collect-atstart=yes",
-          f"--callgrind-out-file={out_file}"]
+    vg = [
+        "valgrind",
+        "--tool=callgrind",
+        "--quiet",
+        "--toggle-collect=qsort",
+        "--collect-atstart=yes",
+        f"--callgrind-out-file={out_file}",
+    ]
     r = subprocess.run(vg + cmd, capture_output=True, text=True)
     if r.returncode != 0:
-        raise BenchError(f"callgrind run failed (exit {r.returncode}):\n" + " ".join(vg + cmd)
-                         + "\n" + r.stderr[-3000:])
+        raise BenchError(
+            f"callgrind run failed (exit {r.returncode}):\n" + " ".join(vg + cmd) + "\n" + r.stderr[-3000:]
+        )
     m = TOTALS.search(Path(out_file).read_text())
     if not m:
         raise BenchError(f"no totals in {out_file}")
@@ -90,8 +103,9 @@ def callgrind(cmd, out_file):
 
 def inclusive_ir(out_file, function):
     """Inclusive Ir of one function (callgrind_annotate --inclusive=yes)."""
-    r = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(out_file)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        ["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(out_file)], capture_output=True, text=True
+    )
     if r.returncode != 0:
         raise BenchError(f"callgrind_annotate {out_file} failed:\n{r.stderr[-2000:]}")
     pat = re.compile(r"^\s*([\d,]+)\s.*[:\s]" + re.escape(function) + r"(\s|$|\[|'])")
@@ -105,8 +119,15 @@ def inclusive_ir(out_file, function):
 def measure_case(ctx, case, tmp):
     name, params, bool_outputs, stop = case
     var, enums, step = ctx["var"], ctx["enums"], ctx["step"]
-    base = [str(ctx["exe"]), str(ctx["so"]), str(ctx["fmu_dir"]), "--step", repr(step),
-            "--output", str(var["bit_speed"].valueReference)]
+    base = [
+        str(ctx["exe"]),
+        str(ctx["so"]),
+        str(ctx["fmu_dir"]),
+        "--step",
+        repr(step),
+        "--output",
+        str(var["bit_speed"].valueReference),
+    ]
     for b in bool_outputs:
         base += ["--bool-output", str(var[b].valueReference)]
     base += driver_args(var, enums, params)
@@ -121,18 +142,29 @@ def measure_case(ctx, case, tmp):
     sim = (n - n1) * step
     dostep = inclusive_ir(tmp / f"{slug}.N.out", "fmi2DoStep")
     dostep_1 = inclusive_ir(tmp / f"{slug}.1.out", "fmi2DoStep")
-    return {"case": name, "params": params, "steps": n, "step": step, "sim_time": js_n["sim_time"],
-            "ir_total": ir_n, "ir_setup_run": ir_1, "ir_per_sim_s": (ir_n - ir_1) / sim,
-            "ir_setup_share": ir_1 / ir_n,
-            "dostep_ir": dostep, "dostep_ir_first_step": dostep_1,
-            "dostep_ir_per_sim_s": dostep / js_n["sim_time"] if dostep is not None else None,
-            "output_mean": js_n["output_mean"], "wall_s": wall}
+    return {
+        "case": name,
+        "params": params,
+        "steps": n,
+        "step": step,
+        "sim_time": js_n["sim_time"],
+        "ir_total": ir_n,
+        "ir_setup_run": ir_1,
+        "ir_per_sim_s": (ir_n - ir_1) / sim,
+        "ir_setup_share": ir_1 / ir_n,
+        "dostep_ir": dostep,
+        "dostep_ir_first_step": dostep_1,
+        "dostep_ir_per_sim_s": dostep / js_n["sim_time"] if dostep is not None else None,
+        "output_mean": js_n["output_mean"],
+        "wall_s": wall,
+    }
 
 
 def git_revision():
     r = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
-    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"],
-                           capture_output=True, text=True).stdout.strip()
+    dirty = subprocess.run(
+        ["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True
+    ).stdout.strip()
     return (r.stdout.strip() + ("+dirty" if dirty else "")) or None
 
 
@@ -140,10 +172,13 @@ def compare(rows, other_path, threshold):
     other = json.loads(Path(other_path).read_text())
     by_name = {r["case"]: r for r in other["rows"]}
     lines, risen = [], []
-    lines += [f"Compared with {other_path} (FMU {other['config']['fmu_dir']}, "
-              f"so sha256 {other['config']['so_sha256'][:12]}):", "",
-              "| case | Ir / sim. s here | Ir / sim. s there | ratio | fmi2DoStep ratio | flag |",
-              "|---|---|---|---|---|---|"]
+    lines += [
+        f"Compared with {other_path} (FMU {other['config']['fmu_dir']}, "
+        f"so sha256 {other['config']['so_sha256'][:12]}):",
+        "",
+        "| case | Ir / sim. s here | Ir / sim. s there | ratio | fmi2DoStep ratio | flag |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in rows:
         o = by_name.get(r["case"])
         if o is None:
@@ -151,14 +186,19 @@ def compare(rows, other_path, threshold):
             risen.append(r["case"])
             continue
         ratio = r["ir_per_sim_s"] / o["ir_per_sim_s"]
-        ds = (r["dostep_ir_per_sim_s"] / o["dostep_ir_per_sim_s"]
-              if r.get("dostep_ir_per_sim_s") and o.get("dostep_ir_per_sim_s") else None)
+        ds = (
+            r["dostep_ir_per_sim_s"] / o["dostep_ir_per_sim_s"]
+            if r.get("dostep_ir_per_sim_s") and o.get("dostep_ir_per_sim_s")
+            else None
+        )
         flag = ratio > 1 + threshold / 100
         if flag:
             risen.append(r["case"])
-        lines.append(f"| {r['case']} | {r['ir_per_sim_s']:.4g} | {o['ir_per_sim_s']:.4g} | {ratio:.4f} | "
-                     f"{'n/a' if ds is None else f'{ds:.4f}'} | "
-                     f"{f'**rose > {threshold:g} %**' if flag else 'ok'} |")
+        lines.append(
+            f"| {r['case']} | {r['ir_per_sim_s']:.4g} | {o['ir_per_sim_s']:.4g} | {ratio:.4f} | "
+            f"{'n/a' if ds is None else f'{ds:.4f}'} | "
+            f"{f'**rose > {threshold:g} %**' if flag else 'ok'} |"
+        )
     for k in ("step", "stop", "fe_stop", "fe_reduced_stop"):
         if other["config"].get(k) != CONFIG.get(k):
             lines.append(f"\nnote: {k} differs ({other['config'].get(k)} there, {CONFIG.get(k)} here)")
@@ -172,21 +212,33 @@ CONFIG = {}
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--fmu-dir", type=Path, default=ROOT / "_build" / "fmu",
-                   help="unzipped FMU (default: %(default)s)")
+    p.add_argument("--fmu-dir", type=Path, default=ROOT / "_build" / "fmu", help="unzipped FMU (default: %(default)s)")
     p.add_argument("--compare", type=Path, help="an earlier instructions.json: print ratios, flag rises")
     p.add_argument("--threshold", type=float, default=3.0, help="flagged rise [%%] (default: %(default)s)")
-    p.add_argument("--stop", type=float, default=10.0,
-                   help="simulated time of the DLPM and lumped cases [s] (default: %(default)s)")
-    p.add_argument("--fe-stop", type=float, default=2.0,
-                   help="simulated time of the full-order FE case [s] (default: %(default)s)")
-    p.add_argument("--fe-reduced-stop", type=float, default=10.0,
-                   help="simulated time of the 12-mode FE case [s] (default: %(default)s)")
+    p.add_argument(
+        "--stop",
+        type=float,
+        default=10.0,
+        help="simulated time of the DLPM and lumped cases [s] (default: %(default)s)",
+    )
+    p.add_argument(
+        "--fe-stop", type=float, default=2.0, help="simulated time of the full-order FE case [s] (default: %(default)s)"
+    )
+    p.add_argument(
+        "--fe-reduced-stop",
+        type=float,
+        default=10.0,
+        help="simulated time of the 12-mode FE case [s] (default: %(default)s)",
+    )
     p.add_argument("--step", type=float, default=0.001, help="communication step [s] (default: %(default)s)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel runs (default: %(default)s)")
     p.add_argument("--only", help="run only the cases whose name contains this text")
-    p.add_argument("--out", type=Path, default=BUILD / "instructions",
-                   help="output prefix: writes PREFIX.md and PREFIX.json (default: %(default)s)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=BUILD / "instructions",
+        help="output prefix: writes PREFIX.md and PREFIX.json (default: %(default)s)",
+    )
     args = p.parse_args()
     so = args.fmu_dir / "binaries" / "linux64" / "Drillstring.so"
     md_path = args.fmu_dir / "modelDescription.xml"
@@ -195,41 +247,66 @@ def main():
     if args.compare and not args.compare.is_file():
         raise BenchError(f"missing {args.compare}")
     from fmpy import read_model_description
+
     md = read_model_description(str(md_path), validate=False)
-    ctx = {"var": {v.name: v for v in md.modelVariables},
-           "enums": {t.name: {i.name: int(i.value) for i in t.items} for t in md.typeDefinitions},
-           "exe": build_driver(), "so": so.resolve(), "fmu_dir": args.fmu_dir.resolve(), "step": args.step}
+    ctx = {
+        "var": {v.name: v for v in md.modelVariables},
+        "enums": {t.name: {i.name: int(i.value) for i in t.items} for t in md.typeDefinitions},
+        "exe": build_driver(),
+        "so": so.resolve(),
+        "fmu_dir": args.fmu_dir.resolve(),
+        "step": args.step,
+    }
     vg = subprocess.run(["valgrind", "--version"], capture_output=True, text=True).stdout.strip()
-    CONFIG.update(stop=args.stop, fe_stop=args.fe_stop, fe_reduced_stop=args.fe_reduced_stop, step=args.step,
-                  fmu_dir=str(args.fmu_dir.resolve()), so_sha256=hashlib.sha256(so.read_bytes()).hexdigest(),
-                  driver_sha256=hashlib.sha256(Path(ctx["exe"]).read_bytes()).hexdigest(), valgrind=vg,
-                  git=git_revision(), host_cpu_count=os.cpu_count())
+    CONFIG.update(
+        stop=args.stop,
+        fe_stop=args.fe_stop,
+        fe_reduced_stop=args.fe_reduced_stop,
+        step=args.step,
+        fmu_dir=str(args.fmu_dir.resolve()),
+        so_sha256=hashlib.sha256(so.read_bytes()).hexdigest(),
+        driver_sha256=hashlib.sha256(Path(ctx["exe"]).read_bytes()).hexdigest(),
+        valgrind=vg,
+        git=git_revision(),
+        host_cpu_count=os.cpu_count(),
+    )
     todo = [c for c in cases(args) if not args.only or args.only in c[0]]
     if not todo:
         raise BenchError(f"no case matches --only {args.only!r}")
     t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="callgrind_bench_") as tmp, \
-            ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+    with (
+        tempfile.TemporaryDirectory(prefix="callgrind_bench_") as tmp,
+        ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool,
+    ):
         futures = [pool.submit(measure_case, ctx, c, Path(tmp)) for c in todo]
         rows = []
         for f in futures:
             rows.append(f.result())
-            print(f"{rows[-1]['case']}: {rows[-1]['ir_per_sim_s']:.6g} Ir / simulated s "
-                  f"({rows[-1]['wall_s']:.0f} s)", flush=True)
+            print(
+                f"{rows[-1]['case']}: {rows[-1]['ir_per_sim_s']:.6g} Ir / simulated s ({rows[-1]['wall_s']:.0f} s)",
+                flush=True,
+            )
     wall = time.perf_counter() - t0
-    lines = ["# Instructions per simulated second (callgrind)", "",
-             f"FMU {CONFIG['fmu_dir']} (Drillstring.so sha256 {CONFIG['so_sha256'][:12]}), revision {CONFIG['git']}, "
-             f"{vg}; {args.step * 1e3:g} ms steps; DLPM/lumped {args.stop:g} s, FE full {args.fe_stop:g} s, "
-             f"FE 12 modes {args.fe_reduced_stop:g} s simulated; {wall:.0f} s wall in all.", "",
-             "Ir / sim. s = (Ir of the N-step run - Ir of the 1-step set-up run) / ((N - 1) x step); "
-             "fmi2DoStep = its inclusive Ir in the N-step run / (N x step). "
-             "The driver's qsort of its step times is not counted (--toggle-collect=qsort).", "",
-             "| case | steps | Ir / sim. s | fmi2DoStep Ir / sim. s | Ir N-step run | Ir set-up run |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        "# Instructions per simulated second (callgrind)",
+        "",
+        f"FMU {CONFIG['fmu_dir']} (Drillstring.so sha256 {CONFIG['so_sha256'][:12]}), revision {CONFIG['git']}, "
+        f"{vg}; {args.step * 1e3:g} ms steps; DLPM/lumped {args.stop:g} s, FE full {args.fe_stop:g} s, "
+        f"FE 12 modes {args.fe_reduced_stop:g} s simulated; {wall:.0f} s wall in all.",
+        "",
+        "Ir / sim. s = (Ir of the N-step run - Ir of the 1-step set-up run) / ((N - 1) x step); "
+        "fmi2DoStep = its inclusive Ir in the N-step run / (N x step). "
+        "The driver's qsort of its step times is not counted (--toggle-collect=qsort).",
+        "",
+        "| case | steps | Ir / sim. s | fmi2DoStep Ir / sim. s | Ir N-step run | Ir set-up run |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in rows:
         ds = "n/a" if r["dostep_ir_per_sim_s"] is None else f"{r['dostep_ir_per_sim_s']:.6g}"
-        lines.append(f"| {r['case']} | {r['steps']} | {r['ir_per_sim_s']:.6g} | {ds} | "
-                     f"{r['ir_total']:,} | {r['ir_setup_run']:,} |")
+        lines.append(
+            f"| {r['case']} | {r['steps']} | {r['ir_per_sim_s']:.6g} | {ds} | "
+            f"{r['ir_total']:,} | {r['ir_setup_run']:,} |"
+        )
     text = "\n".join(lines) + "\n"
     risen = []
     if args.compare:
@@ -238,9 +315,19 @@ def main():
     args.out.parent.mkdir(parents=True, exist_ok=True)
     md_out, json_out = args.out.with_suffix(".md"), args.out.with_suffix(".json")
     md_out.write_text(text)
-    json_out.write_text(json.dumps({"config": CONFIG, "wall_s": wall, "rows": rows,
-                                    "compared_with": str(args.compare) if args.compare else None,
-                                    "risen": risen}, indent=2) + "\n")
+    json_out.write_text(
+        json.dumps(
+            {
+                "config": CONFIG,
+                "wall_s": wall,
+                "rows": rows,
+                "compared_with": str(args.compare) if args.compare else None,
+                "risen": risen,
+            },
+            indent=2,
+        )
+        + "\n"
+    )
     print()
     print(text)
     print(f"written: {md_out}, {json_out}")

@@ -35,30 +35,75 @@ BUILD = ROOT / "_build" / "bench"
 sys.path.insert(0, str(ROOT / "tests" / "support"))
 
 RPM = 2 * math.pi / 60
-VR = {"model": 1, "initial_state": 3, "friction_law": 4, "pipe_length": 10, "pipe_id": 12, "collar_length": 13,
-      "bha_inertia": 22, "bha_damping": 23, "wob_setpoint": 52, "drive_speed": 50, "fe_modes": 202,
-      "lateral_initial_force": 208, "bit_speed": 100}
-BASE = [("--int", "model", 2), ("--int", "initial_state", 2), ("--int", "friction_law", 2),
-        ("--real", "pipe_length", 1000.0), ("--real", "pipe_id", 0.095), ("--real", "collar_length", 200.0),
-        ("--real", "bha_inertia", 0.0), ("--real", "bha_damping", 0.0), ("--real", "wob_setpoint", 1e5),
-        ("--real", "drive_speed", 100 * RPM)]
-CASES = {"full": [], "full+lateral": [("--real", "lateral_initial_force", 100.0)],
-         "reduced 12": [("--int", "fe_modes", 12)]}
+VR = {
+    "model": 1,
+    "initial_state": 3,
+    "friction_law": 4,
+    "pipe_length": 10,
+    "pipe_id": 12,
+    "collar_length": 13,
+    "bha_inertia": 22,
+    "bha_damping": 23,
+    "wob_setpoint": 52,
+    "drive_speed": 50,
+    "fe_modes": 202,
+    "lateral_initial_force": 208,
+    "bit_speed": 100,
+}
+BASE = [
+    ("--int", "model", 2),
+    ("--int", "initial_state", 2),
+    ("--int", "friction_law", 2),
+    ("--real", "pipe_length", 1000.0),
+    ("--real", "pipe_id", 0.095),
+    ("--real", "collar_length", 200.0),
+    ("--real", "bha_inertia", 0.0),
+    ("--real", "bha_damping", 0.0),
+    ("--real", "wob_setpoint", 1e5),
+    ("--real", "drive_speed", 100 * RPM),
+]
+CASES = {
+    "full": [],
+    "full+lateral": [("--real", "lateral_initial_force", 100.0)],
+    "reduced 12": [("--int", "fe_modes", 12)],
+}
 
 
 def driver():
     exe = BUILD / "fmu_driver"
     if not exe.exists():
         import fmpy
+
         BUILD.mkdir(parents=True, exist_ok=True)
-        subprocess.run([os.environ.get("CC", "cc"), "-O2", "-std=c99", "-I", str(Path(fmpy.__file__).parent / "c-code"),
-                        str(ROOT / "bench" / "fmu_driver.c"), "-o", str(exe), "-ldl"], check=True)
+        subprocess.run(
+            [
+                os.environ.get("CC", "cc"),
+                "-O2",
+                "-std=c99",
+                "-I",
+                str(Path(fmpy.__file__).parent / "c-code"),
+                str(ROOT / "bench" / "fmu_driver.c"),
+                "-o",
+                str(exe),
+                "-ldl",
+            ],
+            check=True,
+        )
     return exe
 
 
 def run_c(exe, setters, stop, step):
-    cmd = [str(exe), str(ROOT / "_build/fmu/binaries/linux64/Drillstring.so"), str(ROOT / "_build/fmu"),
-           "--stop", repr(stop), "--step", repr(step), "--output", str(VR["bit_speed"])]
+    cmd = [
+        str(exe),
+        str(ROOT / "_build/fmu/binaries/linux64/Drillstring.so"),
+        str(ROOT / "_build/fmu"),
+        "--stop",
+        repr(stop),
+        "--step",
+        repr(step),
+        "--output",
+        str(VR["bit_speed"]),
+    ]
     for flag, name, value in BASE + setters:
         cmd += [flag, f"{VR[name]}={value!r}"]
     r = subprocess.run(cmd, capture_output=True, text=True, check=True)
@@ -67,9 +112,20 @@ def run_c(exe, setters, stop, step):
 
 def run_fmpy(stop, step):
     from fmu_session import Drillstring
-    with Drillstring(model="fe", initial_state="steady", friction_law="tanh_rational", pipe_length=1000.0,
-                     pipe_id=0.095, collar_length=200.0, bha_inertia=0.0, bha_damping=0.0, wob_setpoint=1e5,
-                     drive_speed=100 * RPM, logging=False) as fmu:
+
+    with Drillstring(
+        model="fe",
+        initial_state="steady",
+        friction_law="tanh_rational",
+        pipe_length=1000.0,
+        pipe_id=0.095,
+        collar_length=200.0,
+        bha_inertia=0.0,
+        bha_damping=0.0,
+        wob_setpoint=1e5,
+        drive_speed=100 * RPM,
+        logging=False,
+    ) as fmu:
         t, n, do = 0.0, int(round(stop / step)), fmu.fmu.doStep
         t0 = time.perf_counter()
         for _ in range(n):
@@ -84,6 +140,7 @@ def run_scipy(stop):
     from scipy.integrate import solve_ivp
 
     import fe_reference as ref
+
     p, omega, wob, kf, x0, k = ref.STRING_A, 100 * RPM, 1e5, 25e6, 1e-3, 0.04
     m, kk, _, fam, _ = ref.assemble(p, wob=wob)
     idx = fam["axial"] + fam["torsion"]
@@ -92,8 +149,10 @@ def run_scipy(stop):
     bit_u, bit_phi = nu - 1, n - 1
     minv = np.linalg.inv(m)
     a = -minv @ kk
+
     def f(w):
         return np.tanh(w) + 2 * w / (1 + w * w)
+
     def df(w):
         return 1 / np.cosh(w) ** 2 + 2 * (1 - w * w) / (1 + w * w) ** 2
 
@@ -139,15 +198,20 @@ def main():
     for _ in range(args.repeat):
         for name, setters in CASES.items():
             rtf[name].append(run_c(exe, setters, args.stop, args.step)["realtime_factor"])
-    out = {"load_average": os.getloadavg(),
-           "c_driver_realtime_factor": {n: statistics.median(v) for n, v in rtf.items()},
-           "c_driver_runs": rtf, "fmpy_realtime_factor_full": run_fmpy(args.stop, args.step)}
+    out = {
+        "load_average": os.getloadavg(),
+        "c_driver_realtime_factor": {n: statistics.median(v) for n, v in rtf.items()},
+        "c_driver_runs": rtf,
+        "fmpy_realtime_factor_full": run_fmpy(args.stop, args.step),
+    }
     scipy_rtf, nfev, status = run_scipy(args.scipy_stop)
     out["scipy_bdf_realtime_factor"] = scipy_rtf
     out["scipy_bdf_rhs_evaluations"] = nfev
     out["c_full_over_scipy"] = out["c_driver_realtime_factor"]["full"] / scipy_rtf
-    out["targets_met"] = {"full >= 20x": out["c_driver_realtime_factor"]["full"] >= 20,
-                          "reduced 12 >= 300x": out["c_driver_realtime_factor"]["reduced 12"] >= 300}
+    out["targets_met"] = {
+        "full >= 20x": out["c_driver_realtime_factor"]["full"] >= 20,
+        "reduced 12 >= 300x": out["c_driver_realtime_factor"]["reduced 12"] >= 300,
+    }
     print(json.dumps(out, indent=1))
 
 

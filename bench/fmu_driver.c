@@ -63,14 +63,12 @@ typedef struct {
     int n_setters;
 } Options;
 
-static void logger(fmi2ComponentEnvironment env, fmi2String instance,
-                   fmi2Status status, fmi2String category,
+static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category,
                    fmi2String message, ...)
 {
     va_list args;
     (void)env;
-    fprintf(stderr, "[%s] %s status=%d: ", category ? category : "",
-            instance ? instance : "", (int)status);
+    fprintf(stderr, "[%s] %s status=%d: ", category ? category : "", instance ? instance : "", (int)status);
     /* FMI 2.0: the message is a printf format with the variadic arguments. */
     va_start(args, message);
     vfprintf(stderr, message ? message : "", args);
@@ -80,11 +78,10 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instance,
 
 static void usage(void)
 {
-    fprintf(stderr,
-            "usage: fmu_driver SO FMU_ROOT [--real VR=X]... [--int VR=N]...\n"
-            "                  [--bool VR=0|1]... [--start T0] [--stop T]\n"
-            "                  [--step H] [--output VR] [--bool-output VR]\n"
-            "                  [--csv FILE] [--log]\n");
+    fprintf(stderr, "usage: fmu_driver SO FMU_ROOT [--real VR=X]... [--int VR=N]...\n"
+                    "                  [--bool VR=0|1]... [--start T0] [--stop T]\n"
+                    "                  [--step H] [--output VR] [--bool-output VR]\n"
+                    "                  [--csv FILE] [--log]\n");
 }
 
 static int parse_double(const char *s, double *out)
@@ -98,8 +95,7 @@ static int parse_vr(const char *s, fmi2ValueReference *out)
 {
     char *end;
     unsigned long v = strtoul(s, &end, 10);
-    if (end == s || *end != '\0' || v > 0xFFFFFFFFUL)
-        return 0;
+    if (end == s || *end != '\0' || v > 0xFFFFFFFFUL) return 0;
     *out = (fmi2ValueReference)v;
     return 1;
 }
@@ -109,17 +105,14 @@ static int parse_setter(char kind, const char *arg, Options *o)
     char buf[128];
     char *eq;
     Setter *s;
-    if (o->n_setters >= MAX_SETTERS || strlen(arg) >= sizeof buf)
-        return 0;
+    if (o->n_setters >= MAX_SETTERS || strlen(arg) >= sizeof buf) return 0;
     strcpy(buf, arg);
     eq = strchr(buf, '=');
-    if (!eq)
-        return 0;
+    if (!eq) return 0;
     *eq = '\0';
     s = &o->setters[o->n_setters];
     s->kind = kind;
-    if (!parse_vr(buf, &s->vr) || !parse_double(eq + 1, &s->value))
-        return 0;
+    if (!parse_vr(buf, &s->vr) || !parse_double(eq + 1, &s->value)) return 0;
     o->n_setters++;
     return 1;
 }
@@ -131,8 +124,7 @@ static int parse_args(int argc, char **argv, Options *o)
     o->stop = 100.0;
     o->step = 0.001;
     o->output_vr = 100; /* bit_speed */
-    if (argc < 3)
-        return 0;
+    if (argc < 3) return 0;
     o->so_path = argv[1];
     o->fmu_root = argv[2];
     for (i = 3; i < argc; i++) {
@@ -147,8 +139,7 @@ static int parse_args(int argc, char **argv, Options *o)
             fprintf(stderr, "fmu_driver: %s needs a value\n", a);
             return 0;
         }
-        if (!strcmp(a, "--real"))
-            ok = parse_setter('r', v, o);
+        if (!strcmp(a, "--real")) ok = parse_setter('r', v, o);
         else if (!strcmp(a, "--int"))
             ok = parse_setter('i', v, o);
         else if (!strcmp(a, "--bool"))
@@ -176,8 +167,7 @@ static int parse_args(int argc, char **argv, Options *o)
         i++;
     }
     if (!(o->stop > o->start)) {
-        fprintf(stderr, "fmu_driver: --stop (%g) must exceed --start (%g)\n",
-                o->stop, o->start);
+        fprintf(stderr, "fmu_driver: --stop (%g) must exceed --start (%g)\n", o->stop, o->start);
         return 0;
     }
     return 1;
@@ -215,8 +205,7 @@ static int read_guid(const char *fmu_root, char *guid, size_t size)
             }
         }
     }
-    if (!ok)
-        fprintf(stderr, "fmu_driver: no guid=\"...\" in %s\n", path);
+    if (!ok) fprintf(stderr, "fmu_driver: no guid=\"...\" in %s\n", path);
     free(text);
     fclose(f);
     return ok;
@@ -238,10 +227,8 @@ static int load_api(void *lib, Api *api)
     api->instantiate = resolve(lib, "fmi2Instantiate", &missing);
     api->freeInstance = resolve(lib, "fmi2FreeInstance", &missing);
     api->setupExperiment = resolve(lib, "fmi2SetupExperiment", &missing);
-    api->enterInitializationMode =
-        resolve(lib, "fmi2EnterInitializationMode", &missing);
-    api->exitInitializationMode =
-        resolve(lib, "fmi2ExitInitializationMode", &missing);
+    api->enterInitializationMode = resolve(lib, "fmi2EnterInitializationMode", &missing);
+    api->exitInitializationMode = resolve(lib, "fmi2ExitInitializationMode", &missing);
     api->terminate = resolve(lib, "fmi2Terminate", &missing);
     api->doStep = resolve(lib, "fmi2DoStep", &missing);
     api->setReal = resolve(lib, "fmi2SetReal", &missing);
@@ -266,8 +253,7 @@ static int apply_setter(const Api *api, fmi2Component c, const Setter *s)
         st = api->setBoolean(c, &s->vr, 1, &x);
     }
     if (st > fmi2Warning) {
-        fprintf(stderr, "fmu_driver: setting vr %u = %g failed (status %d)\n",
-                (unsigned)s->vr, s->value, (int)st);
+        fprintf(stderr, "fmu_driver: setting vr %u = %g failed (status %d)\n", (unsigned)s->vr, s->value, (int)st);
         return 0;
     }
     return 1;
@@ -285,8 +271,7 @@ static double clock_cost_s(void)
 {
     int i, n = 10000;
     double a = now_s(), b = a;
-    for (i = 0; i < n; i++)
-        b = now_s();
+    for (i = 0; i < n; i++) b = now_s();
     return (b - a) / n;
 }
 
@@ -300,15 +285,12 @@ static int cmp_double(const void *a, const void *b)
 static double percentile(const double *sorted, long n, double p)
 {
     long k = (long)(p / 100.0 * (double)n + 0.999999999);
-    if (k < 1)
-        k = 1;
-    if (k > n)
-        k = n;
+    if (k < 1) k = 1;
+    if (k > n) k = n;
     return sorted[k - 1];
 }
 
-static int write_csv(const Options *o, const double *t, const double *y,
-                     const char *flag, long n)
+static int write_csv(const Options *o, const double *t, const double *y, const char *flag, long n)
 {
     long i;
     FILE *f = fopen(o->csv_path, "w");
@@ -316,11 +298,9 @@ static int write_csv(const Options *o, const double *t, const double *y,
         fprintf(stderr, "fmu_driver: cannot write %s\n", o->csv_path);
         return 0;
     }
-    fprintf(f, o->has_bool_output ? "time,output,bool_output\n"
-                                  : "time,output\n");
+    fprintf(f, o->has_bool_output ? "time,output,bool_output\n" : "time,output\n");
     for (i = 0; i < n; i++) {
-        if (o->has_bool_output)
-            fprintf(f, "%.9g,%.17g,%d\n", t[i], y[i], flag[i]);
+        if (o->has_bool_output) fprintf(f, "%.9g,%.17g,%d\n", t[i], y[i], flag[i]);
         else
             fprintf(f, "%.9g,%.17g\n", t[i], y[i]);
     }
@@ -328,8 +308,7 @@ static int write_csv(const Options *o, const double *t, const double *y,
 }
 
 /* Runs the experiment on an instantiated FMU; returns the exit code. */
-static int run(const Api *api, fmi2Component c, const Options *o,
-               double t_instantiate)
+static int run(const Api *api, fmi2Component c, const Options *o, double t_instantiate)
 {
     long n = (long)((o->stop - o->start) / o->step + 0.5);
     long i, done = 0, true_count = 0, warnings = 0;
@@ -342,8 +321,7 @@ static int run(const Api *api, fmi2Component c, const Options *o,
     fmi2Boolean b = fmi2False;
     int rc = 1;
 
-    if (n < 1)
-        n = 1;
+    if (n < 1) n = 1;
     dt = malloc((size_t)n * sizeof *dt);
     sorted = malloc((size_t)n * sizeof *sorted);
     ts = malloc((size_t)(n + 1) * sizeof *ts);
@@ -354,19 +332,15 @@ static int run(const Api *api, fmi2Component c, const Options *o,
         goto out;
     }
     for (i = 0; i < o->n_setters; i++)
-        if (!apply_setter(api, c, &o->setters[i]))
-            goto out;
-    if (api->setupExperiment(c, fmi2False, 0.0, o->start, fmi2True,
-                             o->stop) > fmi2Warning ||
-        api->enterInitializationMode(c) > fmi2Warning ||
-        api->exitInitializationMode(c) > fmi2Warning) {
+        if (!apply_setter(api, c, &o->setters[i])) goto out;
+    if (api->setupExperiment(c, fmi2False, 0.0, o->start, fmi2True, o->stop) > fmi2Warning ||
+        api->enterInitializationMode(c) > fmi2Warning || api->exitInitializationMode(c) > fmi2Warning) {
         fprintf(stderr, "fmu_driver: initialization failed\n");
         goto out;
     }
     /* Sample 0 is the state after initialization (not timed). */
     if (api->getReal(c, &o->output_vr, 1, &y) > fmi2Warning ||
-        (o->has_bool_output &&
-         api->getBoolean(c, &o->bool_output_vr, 1, &b) > fmi2Warning)) {
+        (o->has_bool_output && api->getBoolean(c, &o->bool_output_vr, 1, &b) > fmi2Warning)) {
         fprintf(stderr, "fmu_driver: reading the outputs failed\n");
         goto out;
     }
@@ -383,18 +357,20 @@ static int run(const Api *api, fmi2Component c, const Options *o,
         double a = now_s();
         st = api->doStep(c, t, t_next - t, fmi2True);
         dt[i] = now_s() - a;
-        if (st == fmi2Warning)
-            warnings++;
+        if (st == fmi2Warning) warnings++;
         else if (st != fmi2OK) {
-            fprintf(stderr, "fmu_driver: fmi2DoStep(t = %.9g, h = %g) "
-                    "returned status %d\n", t, t_next - t, (int)st);
+            fprintf(stderr,
+                    "fmu_driver: fmi2DoStep(t = %.9g, h = %g) "
+                    "returned status %d\n",
+                    t, t_next - t, (int)st);
             goto out;
         }
         if (api->getReal(c, &o->output_vr, 1, &y) > fmi2Warning ||
-            (o->has_bool_output &&
-             api->getBoolean(c, &o->bool_output_vr, 1, &b) > fmi2Warning)) {
-            fprintf(stderr, "fmu_driver: reading the outputs at t = %.9g "
-                    "failed\n", t_next);
+            (o->has_bool_output && api->getBoolean(c, &o->bool_output_vr, 1, &b) > fmi2Warning)) {
+            fprintf(stderr,
+                    "fmu_driver: reading the outputs at t = %.9g "
+                    "failed\n",
+                    t_next);
             goto out;
         }
         t = t_next;
@@ -402,8 +378,7 @@ static int run(const Api *api, fmi2Component c, const Options *o,
         ys[i + 1] = y;
         flags[i + 1] = b != fmi2False;
         y_sum += y;
-        if (i == 0 || y > y_max)
-            y_max = y;
+        if (i == 0 || y > y_max) y_max = y;
         true_count += b != fmi2False;
         sum += dt[i];
         done++;
@@ -419,18 +394,15 @@ static int run(const Api *api, fmi2Component c, const Options *o,
            "\"init_time\": %.9g, "
            "\"output_vr\": %u, \"output_mean\": %.17g, "
            "\"output_max\": %.17g, \"warnings\": %ld",
-           done, t - o->start, wall, (t - o->start) / wall,
-           1e6 * sum / (double)n, 1e6 * percentile(sorted, n, 50.0),
-           1e6 * percentile(sorted, n, 99.0), 1e6 * sorted[n - 1], 1e9 * clock_s,
-           t_init,
-           (unsigned)o->output_vr, y_sum / (double)n, y_max, warnings);
+           done, t - o->start, wall, (t - o->start) / wall, 1e6 * sum / (double)n, 1e6 * percentile(sorted, n, 50.0),
+           1e6 * percentile(sorted, n, 99.0), 1e6 * sorted[n - 1], 1e9 * clock_s, t_init, (unsigned)o->output_vr,
+           y_sum / (double)n, y_max, warnings);
     if (o->has_bool_output)
-        printf(", \"bool_output_vr\": %u, \"bool_true_fraction\": %.9g",
-               (unsigned)o->bool_output_vr, (double)true_count / (double)n);
+        printf(", \"bool_output_vr\": %u, \"bool_true_fraction\": %.9g", (unsigned)o->bool_output_vr,
+               (double)true_count / (double)n);
     printf("}\n");
     rc = 0;
-    if (o->csv_path && !write_csv(o, ts, ys, flags, n + 1))
-        rc = 2;
+    if (o->csv_path && !write_csv(o, ts, ys, flags, n + 1)) rc = 2;
 out:
     free(dt);
     free(sorted);
@@ -459,8 +431,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "fmu_driver: no such FMU root %s\n", o.fmu_root);
         return 2;
     }
-    if (!read_guid(root, guid, sizeof guid))
-        return 2;
+    if (!read_guid(root, guid, sizeof guid)) return 2;
     lib = dlopen(o.so_path, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
         fprintf(stderr, "fmu_driver: dlopen failed: %s\n", dlerror());
@@ -472,8 +443,7 @@ int main(int argc, char **argv)
     }
     snprintf(resources, sizeof resources, "file://%s/resources", root);
     t_inst = now_s();
-    c = api.instantiate("bench", fmi2CoSimulation, guid, resources, &cb,
-                        fmi2False, o.logging ? fmi2True : fmi2False);
+    c = api.instantiate("bench", fmi2CoSimulation, guid, resources, &cb, fmi2False, o.logging ? fmi2True : fmi2False);
     if (!c) {
         fprintf(stderr, "fmu_driver: fmi2Instantiate returned NULL\n");
         dlclose(lib);

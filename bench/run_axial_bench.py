@@ -42,19 +42,43 @@ TARGETS = {"lumped": 5000.0, "dlpm": 1000.0}
 
 def axial_cases():
     """(name, target key, FMU start values) of the benchmarked configurations."""
-    formation = dict(model="dlpm", bit_rock_law="formation_contact", hook_speed=FEED, formation_stiffness=50e6,
-                     rock_profile_amplitude=1e-3, axial_damping=20000.0)
-    ad = dict(model="dlpm", bit_rock_law="rgd", pipe_od=0.127, pipe_id=0.108, youngs_modulus=200e9,
-              shear_modulus=77e9, density=8000.0, bit_radius=0.108, hook_speed=FEED, wob_setpoint=0.0,
-              bha_damping=300.0, bha_inertia=100.0, axial_damping=0.0)
+    formation = dict(
+        model="dlpm",
+        bit_rock_law="formation_contact",
+        hook_speed=FEED,
+        formation_stiffness=50e6,
+        rock_profile_amplitude=1e-3,
+        axial_damping=20000.0,
+    )
+    ad = dict(
+        model="dlpm",
+        bit_rock_law="rgd",
+        pipe_od=0.127,
+        pipe_id=0.108,
+        youngs_modulus=200e9,
+        shear_modulus=77e9,
+        density=8000.0,
+        bit_radius=0.108,
+        hook_speed=FEED,
+        wob_setpoint=0.0,
+        bha_damping=300.0,
+        bha_inertia=100.0,
+        axial_damping=0.0,
+    )
     return [
         ("lumped 3-DOF, formation contact, 5 rad/s (stick-slip)", "lumped", dict(THREE_DOF, drive_speed=5.0)),
         ("lumped 3-DOF, formation contact, 20 rad/s (bit bounce)", "lumped", dict(THREE_DOF, drive_speed=20.0)),
-        ("lumped 3-DOF torsion only (imposed_wob), 5 rad/s", "lumped",
-         dict(THREE_DOF, drive_speed=5.0, bit_rock_law="imposed_wob")),
+        (
+            "lumped 3-DOF torsion only (imposed_wob), 5 rad/s",
+            "lumped",
+            dict(THREE_DOF, drive_speed=5.0, bit_rock_law="imposed_wob"),
+        ),
         ("dlpm axial-torsional, formation contact, 60 RPM", "dlpm", dict(formation, drive_speed=60 * RPM)),
-        ("dlpm axial-torsional, rgd (AD case), 180 RPM steady", "dlpm",
-         dict(ad, drive_speed=180 * RPM, initial_state="steady")),
+        (
+            "dlpm axial-torsional, rgd (AD case), 180 RPM steady",
+            "dlpm",
+            dict(ad, drive_speed=180 * RPM, initial_state="steady"),
+        ),
         ("dlpm axial-torsional, rgd (AD case), 30 RPM (stick-slip)", "dlpm", dict(ad, drive_speed=30 * RPM)),
         ("dlpm torsional only (string B defaults), for comparison", "dlpm", dict()),
     ]
@@ -75,13 +99,24 @@ def driver_args(var, enums, params):
     return out
 
 
-STATISTICS = re.compile(r"CVODE statistics \(\w+, (\d+) states\): (\d+) steps, (\d+) right-hand-side evaluations, "
-                        r"(\d+) error test failures, .* (\d+) restarts")
+STATISTICS = re.compile(
+    r"CVODE statistics \(\w+, (\d+) states\): (\d+) steps, (\d+) right-hand-side evaluations, "
+    r"(\d+) error test failures, .* (\d+) restarts"
+)
 
 
 def run_case(exe, so, fmu_dir, var, enums, params, stop, step, log=False):
-    cmd = [str(exe), str(so), str(fmu_dir), "--stop", repr(stop), "--step", repr(step),
-           "--output", str(var["bit_speed"].valueReference)] + driver_args(var, enums, params)
+    cmd = [
+        str(exe),
+        str(so),
+        str(fmu_dir),
+        "--stop",
+        repr(stop),
+        "--step",
+        repr(step),
+        "--output",
+        str(var["bit_speed"].valueReference),
+    ] + driver_args(var, enums, params)
     r = subprocess.run(cmd + (["--log"] if log else []), capture_output=True, text=True)
     if r.returncode != 0:
         raise BenchError(f"fmu_driver failed (exit {r.returncode}):\n" + " ".join(cmd) + "\n" + r.stderr[-2000:])
@@ -108,6 +143,7 @@ def main():
     if not so.is_file() or not md_path.is_file():
         raise BenchError(f"missing {so} or {md_path}: build the FMU first (make fmu)")
     from fmpy import read_model_description
+
     md = read_model_description(str(md_path), validate=False)
     var = {v.name: v for v in md.modelVariables}
     enums = {t.name: {i.name: int(i.value) for i in t.items} for t in md.typeDefinitions}
@@ -115,8 +151,10 @@ def main():
     cases = axial_cases()
     runs = {name: [] for name, _, _ in cases}
     coarse = {name: [] for name, _, _ in cases}
-    stats = {name: run_case(exe, so.resolve(), args.fmu_dir, var, enums, params, args.stop, args.step, log=True)
-             for name, _, params in cases}
+    stats = {
+        name: run_case(exe, so.resolve(), args.fmu_dir, var, enums, params, args.stop, args.step, log=True)
+        for name, _, params in cases
+    }
     load_start = os.getloadavg()
     for i in range(args.repeat):
         print(f"repeat {i + 1}/{args.repeat}", flush=True)
@@ -127,35 +165,49 @@ def main():
     for name, key, params in cases:
         st = runs[name]
         rtf = statistics.median(s["realtime_factor"] for s in st)
-        row = {"case": name, "target_x": TARGETS[key], "rtf": rtf,
-               "mean_us": statistics.median(s["mean_us"] for s in st),
-               "p50_us": statistics.median(s["p50_us"] for s in st),
-               "p99_us": statistics.median(s["p99_us"] for s in st),
-               "max_us": statistics.median(s["max_us"] for s in st),
-               "met": rtf >= TARGETS[key], "params": params, "runs": st,
-               "rtf_100ms": statistics.median(s["realtime_factor"] for s in coarse[name]),
-               "steps_per_s": stats[name]["cvode_steps"] / args.stop,
-               "restarts_per_s": stats[name]["restarts"] / args.stop, "statistics": stats[name]}
+        row = {
+            "case": name,
+            "target_x": TARGETS[key],
+            "rtf": rtf,
+            "mean_us": statistics.median(s["mean_us"] for s in st),
+            "p50_us": statistics.median(s["p50_us"] for s in st),
+            "p99_us": statistics.median(s["p99_us"] for s in st),
+            "max_us": statistics.median(s["max_us"] for s in st),
+            "met": rtf >= TARGETS[key],
+            "params": params,
+            "runs": st,
+            "rtf_100ms": statistics.median(s["realtime_factor"] for s in coarse[name]),
+            "steps_per_s": stats[name]["cvode_steps"] / args.stop,
+            "restarts_per_s": stats[name]["restarts"] / args.stop,
+            "statistics": stats[name],
+        }
         rows.append(row)
         if not row["met"] and "comparison" not in name:
             missed.append(name)
-    lines = ["# Axial-torsional speed (C driver, 1 ms steps)", "",
-             f"{args.stop:g} s simulated per run, median of {args.repeat} interleaved repeats; "
-             f"load average {load_start[0]:.2f} at the start, {os.getloadavg()[0]:.2f} at the end "
-             f"({os.cpu_count()} cores).", "",
-             "| case | realtime factor | target | met | mean / p50 / p99 / max step [us] "
-             "| CVODE steps / restarts per s | at 100 ms steps |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        "# Axial-torsional speed (C driver, 1 ms steps)",
+        "",
+        f"{args.stop:g} s simulated per run, median of {args.repeat} interleaved repeats; "
+        f"load average {load_start[0]:.2f} at the start, {os.getloadavg()[0]:.2f} at the end "
+        f"({os.cpu_count()} cores).",
+        "",
+        "| case | realtime factor | target | met | mean / p50 / p99 / max step [us] "
+        "| CVODE steps / restarts per s | at 100 ms steps |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
-        lines.append(f"| {r['case']} | {r['rtf']:.0f}x | >= {r['target_x']:.0f}x | "
-                     f"{'yes' if r['met'] else 'no'} | {r['mean_us']:.2f} / {r['p50_us']:.2f} / "
-                     f"{r['p99_us']:.2f} / {r['max_us']:.0f} | {r['steps_per_s']:.0f} / {r['restarts_per_s']:.1f} "
-                     f"| {r['rtf_100ms']:.0f}x |")
+        lines.append(
+            f"| {r['case']} | {r['rtf']:.0f}x | >= {r['target_x']:.0f}x | "
+            f"{'yes' if r['met'] else 'no'} | {r['mean_us']:.2f} / {r['p50_us']:.2f} / "
+            f"{r['p99_us']:.2f} / {r['max_us']:.0f} | {r['steps_per_s']:.0f} / {r['restarts_per_s']:.1f} "
+            f"| {r['rtf_100ms']:.0f}x |"
+        )
     text = "\n".join(lines) + "\n"
     BUILD.mkdir(parents=True, exist_ok=True)
     (BUILD / "axial_results.md").write_text(text)
-    (BUILD / "axial_results.json").write_text(json.dumps({"rows": rows, "load_start": load_start,
-                                                          "load_end": os.getloadavg()}, indent=2) + "\n")
+    (BUILD / "axial_results.json").write_text(
+        json.dumps({"rows": rows, "load_start": load_start, "load_end": os.getloadavg()}, indent=2) + "\n"
+    )
     print(text)
     print(f"written: {BUILD / 'axial_results.md'}, {BUILD / 'axial_results.json'}")
     return 1 if (args.strict and missed) else 0

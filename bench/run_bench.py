@@ -43,8 +43,12 @@ STUCK_SPEED = 1e-3  # rad/s; the threshold definition of "stuck"
 SEPARATION = 0.01  # rad/s; two runs count as separated beyond this
 
 # simulate_dlpm keyword <- FMU input
-REFERENCE_INPUTS = {"drive_speed": "drive_speed", "drive_torque": "drive_torque",
-                    "wob": "wob_setpoint", "mud_torque": "mud_torque"}
+REFERENCE_INPUTS = {
+    "drive_speed": "drive_speed",
+    "drive_torque": "drive_torque",
+    "wob": "wob_setpoint",
+    "mud_torque": "mud_torque",
+}
 
 
 class BenchError(Exception):
@@ -53,28 +57,32 @@ class BenchError(Exception):
 
 def parse_args():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--fmu", type=Path, default=ROOT / "dist" / "Drillstring.fmu",
-                   help="FMU archive for the fmpy run (default: %(default)s)")
-    p.add_argument("--fmu-dir", type=Path, default=ROOT / "_build" / "fmu",
-                   help="unzipped FMU for the C driver (default: %(default)s)")
-    p.add_argument("--reference", type=Path,
-                   default=ROOT / "tests" / "support" / "reference_dlpm.py",
-                   help="numpy reference module (default: %(default)s)")
+    p.add_argument(
+        "--fmu",
+        type=Path,
+        default=ROOT / "dist" / "Drillstring.fmu",
+        help="FMU archive for the fmpy run (default: %(default)s)",
+    )
+    p.add_argument(
+        "--fmu-dir",
+        type=Path,
+        default=ROOT / "_build" / "fmu",
+        help="unzipped FMU for the C driver (default: %(default)s)",
+    )
+    p.add_argument(
+        "--reference",
+        type=Path,
+        default=ROOT / "tests" / "support" / "reference_dlpm.py",
+        help="numpy reference module (default: %(default)s)",
+    )
     p.add_argument("--stop", type=float, default=100.0, help="simulated time [s]")
-    p.add_argument("--step", type=float, default=0.001,
-                   help="communication step [s]")
-    p.add_argument("--numpy-dt", type=float, default=2e-4,
-                   help="time step of the timed numpy reference [s]")
-    p.add_argument("--fine-tol", type=float, default=1e-10,
-                   help="rel_tolerance of the fine FMU run")
-    p.add_argument("--fine-wave-dt", type=float, default=2.5e-5,
-                   help="wave_sample_time of the fine FMU run [s]")
-    p.add_argument("--fine-numpy-dt", type=float, default=2.5e-5,
-                   help="time step of the fine numpy run [s]")
-    p.add_argument("--repeat", type=int, default=3,
-                   help="interleaved repeats of each timed run")
-    p.add_argument("--strict", action="store_true",
-                   help="exit 1 if a target is missed")
+    p.add_argument("--step", type=float, default=0.001, help="communication step [s]")
+    p.add_argument("--numpy-dt", type=float, default=2e-4, help="time step of the timed numpy reference [s]")
+    p.add_argument("--fine-tol", type=float, default=1e-10, help="rel_tolerance of the fine FMU run")
+    p.add_argument("--fine-wave-dt", type=float, default=2.5e-5, help="wave_sample_time of the fine FMU run [s]")
+    p.add_argument("--fine-numpy-dt", type=float, default=2.5e-5, help="time step of the fine numpy run [s]")
+    p.add_argument("--repeat", type=int, default=3, help="interleaved repeats of each timed run")
+    p.add_argument("--strict", action="store_true", help="exit 1 if a target is missed")
     args = p.parse_args()
     if args.repeat < 1 or args.stop <= 0 or args.step <= 0:
         p.error("--repeat, --stop and --step must be positive")
@@ -86,29 +94,40 @@ def check_inputs(args):
     md = args.fmu_dir / "modelDescription.xml"
     missing = [str(f) for f in (args.fmu, so, md) if not f.is_file()]
     if missing:
-        raise BenchError("missing " + ", ".join(missing)
-                         + "\nbuild the FMU first (make fmu)")
+        raise BenchError("missing " + ", ".join(missing) + "\nbuild the FMU first (make fmu)")
     return so, md
 
 
 def build_driver():
     """Compile bench/fmu_driver.c against the FMI headers shipped with fmpy."""
     import fmpy
+
     headers = Path(fmpy.__file__).parent / "c-code"
     BUILD.mkdir(parents=True, exist_ok=True)
     exe = BUILD / "fmu_driver"
-    cmd = [os.environ.get("CC", "cc"), "-O2", "-Wall", "-Wextra", "-Werror",
-           "-std=c99", "-I", str(headers), str(ROOT / "bench" / "fmu_driver.c"),
-           "-o", str(exe), "-ldl"]
+    cmd = [
+        os.environ.get("CC", "cc"),
+        "-O2",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-std=c99",
+        "-I",
+        str(headers),
+        str(ROOT / "bench" / "fmu_driver.c"),
+        "-o",
+        str(exe),
+        "-ldl",
+    ]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
-        raise BenchError("building the driver failed:\n" + " ".join(cmd)
-                         + "\n" + r.stderr)
+        raise BenchError("building the driver failed:\n" + " ".join(cmd) + "\n" + r.stderr)
     return exe
 
 
 def variables(md_path):
     from fmpy import read_model_description
+
     md = read_model_description(str(md_path), validate=False)
     return {v.name: v for v in md.modelVariables}
 
@@ -119,26 +138,39 @@ def start_values(var, causality):
     for name, v in var.items():
         if v.causality == causality and v.start is not None:
             t = v.type
-            values[name] = (int(v.start) if t in ("Integer", "Enumeration")
-                            else v.start == "true" if t == "Boolean"
-                            else float(v.start))
+            values[name] = (
+                int(v.start)
+                if t in ("Integer", "Enumeration")
+                else v.start == "true"
+                if t == "Boolean"
+                else float(v.start)
+            )
     return values
 
 
 def run_driver(ctx, setters, csv):
     """One C-driver run; setters is a list of (vr, real value)."""
     args = ctx["args"]
-    cmd = [str(ctx["exe"]), str(ctx["so"].resolve()), str(args.fmu_dir),
-           "--stop", repr(args.stop), "--step", repr(args.step),
-           "--output", str(ctx["vr"]["bit_speed"]), "--csv", str(csv)]
+    cmd = [
+        str(ctx["exe"]),
+        str(ctx["so"].resolve()),
+        str(args.fmu_dir),
+        "--stop",
+        repr(args.stop),
+        "--step",
+        repr(args.step),
+        "--output",
+        str(ctx["vr"]["bit_speed"]),
+        "--csv",
+        str(csv),
+    ]
     for vr, value in setters:
         cmd += ["--real", f"{vr}={value!r}"]
     if "stuck" in ctx["vr"]:
         cmd += ["--bool-output", str(ctx["vr"]["stuck"])]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
-        raise BenchError(f"fmu_driver failed (exit {r.returncode}):\n"
-                         + " ".join(cmd) + "\n" + r.stderr[-4000:])
+        raise BenchError(f"fmu_driver failed (exit {r.returncode}):\n" + " ".join(cmd) + "\n" + r.stderr[-4000:])
     stats = json.loads(r.stdout.strip().splitlines()[-1])
     data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
     out = {"time": data[:, 0], "bit_speed": data[:, 1]}
@@ -149,14 +181,13 @@ def run_driver(ctx, setters, csv):
 
 def run_fmpy(ctx):
     from fmpy import simulate_fmu
+
     args = ctx["args"]
     names = [n for n in ("bit_speed", "stuck", "tob") if n in ctx["vr"]]
     t0 = time.perf_counter()
-    res = simulate_fmu(str(args.fmu), stop_time=args.stop, step_size=args.step,
-                       output_interval=args.step, output=names)
+    res = simulate_fmu(str(args.fmu), stop_time=args.stop, step_size=args.step, output_interval=args.step, output=names)
     wall = time.perf_counter() - t0
-    out = {n: np.asarray(res[n], bool if n == "stuck" else float)
-           for n in ["time"] + names}
+    out = {n: np.asarray(res[n], bool if n == "stuck" else float) for n in ["time"] + names}
     return wall, out
 
 
@@ -193,14 +224,13 @@ def run_numpy(ctx, dt):
     kwargs = {k: inputs[v] for k, v in REFERENCE_INPUTS.items() if v in inputs}
     t0 = time.perf_counter()
     try:
-        res = ctx["ref"].simulate_dlpm(dict(ctx["ref_params"]), t_end=args.stop,
-                                       dt=dt, output_interval=args.step,
-                                       **kwargs)
+        res = ctx["ref"].simulate_dlpm(
+            dict(ctx["ref_params"]), t_end=args.stop, dt=dt, output_interval=args.step, **kwargs
+        )
     except Exception as e:  # someone else's module: report, do not crash
         raise BenchError(f"{args.reference}: simulate_dlpm failed: {e!r}")
     wall = time.perf_counter() - t0
-    out = {"time": np.asarray(res["time"], float),
-           "bit_speed": np.asarray(res["bit_speed"], float)}
+    out = {"time": np.asarray(res["time"], float), "bit_speed": np.asarray(res["bit_speed"], float)}
     if "stuck" in res:
         out["stuck"] = np.asarray(res["stuck"]) != 0
     return wall, out
@@ -212,8 +242,11 @@ def deviation(run, ref):
         return None
     d = np.interp(ref["time"], run["time"], run["bit_speed"]) - ref["bit_speed"]
     big = np.flatnonzero(np.abs(d) > SEPARATION)
-    return {"rms": float(np.sqrt(np.mean(d * d))), "max": float(np.max(np.abs(d))),
-            "separated_at": float(ref["time"][big[0]]) if big.size else None}
+    return {
+        "rms": float(np.sqrt(np.mean(d * d))),
+        "max": float(np.max(np.abs(d))),
+        "separated_at": float(ref["time"][big[0]]) if big.size else None,
+    }
 
 
 def accuracy(run, fine_fmu, fine_np):
@@ -221,8 +254,7 @@ def accuracy(run, fine_fmu, fine_np):
     return {
         "vs_fine_fmu": deviation(run, fine_fmu),
         "vs_fine_numpy": deviation(run, fine_np),
-        "stuck_fraction": (float(np.mean(run["stuck"])) if "stuck" in run
-                           else None),
+        "stuck_fraction": (float(np.mean(run["stuck"])) if "stuck" in run else None),
         "slow_fraction": float(np.mean(np.abs(w) < STUCK_SPEED)),
         "peak_bit_speed": float(np.max(w)),
         "mean_bit_speed": float(np.mean(w)),
@@ -240,14 +272,16 @@ def friction_violations(out, params, inputs):
     ts = params["bit_radius"] * inputs.get("wob_setpoint", 0.0) * params["mu_static"]
     bad = out["stuck"] & (np.abs(out["tob"]) > ts * (1 + 1e-6))
     idx = np.flatnonzero(bad)
-    return {"static_torque": ts, "samples": int(idx.size),
-            "first_time": float(out["time"][idx[0]]) if idx.size else None,
-            "max_tob": float(np.max(np.abs(out["tob"][idx]))) if idx.size else None}
+    return {
+        "static_torque": ts,
+        "samples": int(idx.size),
+        "first_time": float(out["time"][idx[0]]) if idx.size else None,
+        "max_tob": float(np.max(np.abs(out["tob"][idx]))) if idx.size else None,
+    }
 
 
 def same_output(a, b):
-    return (len(a["bit_speed"]) == len(b["bit_speed"])
-            and bool(np.array_equal(a["bit_speed"], b["bit_speed"])))
+    return len(a["bit_speed"]) == len(b["bit_speed"]) and bool(np.array_equal(a["bit_speed"], b["bit_speed"]))
 
 
 def machine():
@@ -259,14 +293,18 @@ def machine():
                 break
     except OSError:
         pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "platform": platform.platform(), "loadavg_start": os.getloadavg()}
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "loadavg_start": os.getloadavg(),
+    }
 
 
 def git_revision():
     try:
-        r = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
-                           capture_output=True, text=True)
+        r = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
         return r.stdout.strip() or None
     except OSError:
         return None
@@ -303,27 +341,24 @@ def report(r):
         "|---|---|---|---|",
         f"| C driver realtime factor (loop: fmi2DoStep + reading outputs) | "
         f"{fmt(s['rtf'], '.0f', 'x')} | >= {TARGET_RTF:g}x | {yes_no(s['rtf_met'])} |",
-        f"| realtime factor of fmi2DoStep alone | "
-        f"{fmt(s['dostep_rtf'], '.0f', 'x')} | - | - |",
+        f"| realtime factor of fmi2DoStep alone | {fmt(s['dostep_rtf'], '.0f', 'x')} | - | - |",
         f"| fmi2DoStep p50 | {fmt(s['p50_us'], '.2f', ' us')} | - | - |",
-        f"| fmi2DoStep p99 | {fmt(s['p99_us'], '.2f', ' us')} | "
-        f"< {TARGET_P99_US:g} us | {yes_no(s['p99_met'])} |",
+        f"| fmi2DoStep p99 | {fmt(s['p99_us'], '.2f', ' us')} | < {TARGET_P99_US:g} us | {yes_no(s['p99_met'])} |",
         f"| fmi2DoStep max | {fmt(s['max_us'], '.1f', ' us')} | - | - |",
         f"| fmpy realtime factor | {fmt(s['fmpy_rtf'], '.0f', 'x')} | - | - |",
-        f"| numpy reference realtime factor | {fmt(s['numpy_rtf'], '.3g', 'x')} "
-        f"| - | - |",
+        f"| numpy reference realtime factor | {fmt(s['numpy_rtf'], '.3g', 'x')} | - | - |",
         f"| speedup of the FMU (C driver) over the numpy reference | "
         f"{fmt(s['speedup'], '.3g', 'x')} | >= {TARGET_SPEEDUP:g}x | "
         f"{yes_no(s['speedup_met'])} |",
-        f"| speedup of the FMU (fmpy) over the numpy reference | "
-        f"{fmt(s['fmpy_speedup'], '.3g', 'x')} | - | - |",
+        f"| speedup of the FMU (fmpy) over the numpy reference | {fmt(s['fmpy_speedup'], '.3g', 'x')} | - | - |",
     ]
     for key, label in (("fmu", "fine FMU"), ("numpy", "fine numpy")):
         a = s["accuracy"][key]
         lines.append(
             f"| bit_speed RMS deviation from the {label} run, FMU vs numpy | "
             f"{fmt(a['fmu_rms'])} vs {fmt(a['numpy_rms'])} rad/s | FMU <= numpy | "
-            f"{yes_no(a['met'])} |")
+            f"{yes_no(a['met'])} |"
+        )
     lines += [
         f"| FMU >= {TARGET_SPEEDUP:g}x faster at equal or better accuracy | "
         f"{fmt(s['speedup'], '.3g', 'x')} | both of the above | "
@@ -344,7 +379,8 @@ def report(r):
             f"| {name} | {fmt(run['wall'], '.3g')} | {fmt(run['rtf'], '.4g')} | "
             f"{dev_cell(a['vs_fine_fmu'])} | {dev_cell(a['vs_fine_numpy'])} | "
             f"{fmt(a['stuck_fraction'], '.3f')} | {fmt(a['slow_fraction'], '.3f')} | "
-            f"{fmt(a['peak_bit_speed'], '.3f')} | {fmt(a['mean_bit_speed'], '.3f')} |")
+            f"{fmt(a['peak_bit_speed'], '.3f')} | {fmt(a['mean_bit_speed'], '.3f')} |"
+        )
     lines += ["", "Notes:", ""] + [f"- {n}" for n in r["notes"]]
     lines += [
         f"- The C driver's wall time is its stepping loop, including its two "
@@ -362,24 +398,28 @@ def measure(args):
     for name in ("bit_speed", "rel_tolerance"):
         if name not in var:
             raise BenchError(f"{md_path} has no variable '{name}'")
-    ctx = {"args": args, "exe": build_driver(), "so": so,
-           "vr": {n: var[n].valueReference for n in
-                  ("bit_speed", "stuck", "tob", "rel_tolerance", "wave_sample_time")
-                  if n in var},
-           "params": start_values(var, "parameter"),
-           "inputs": start_values(var, "input"),
-           "ref": load_reference(args.reference)}
+    ctx = {
+        "args": args,
+        "exe": build_driver(),
+        "so": so,
+        "vr": {
+            n: var[n].valueReference
+            for n in ("bit_speed", "stuck", "tob", "rel_tolerance", "wave_sample_time")
+            if n in var
+        },
+        "params": start_values(var, "parameter"),
+        "inputs": start_values(var, "input"),
+        "ref": load_reference(args.reference),
+    }
     vr, notes = ctx["vr"], []
     if "stuck" not in vr:
-        notes.append("the FMU has no 'stuck' output; only the threshold "
-                     "fraction is reported")
+        notes.append("the FMU has no 'stuck' output; only the threshold fraction is reported")
     if ctx["ref"] is None:
         notes.append(f"{args.reference} not found: the numpy reference was not run")
     else:
         ctx["ref_params"], unknown = reference_params(ctx["ref"], ctx["params"])
         if unknown:
-            notes.append("FMU parameters the numpy reference does not take (left "
-                         "out): " + ", ".join(unknown))
+            notes.append("FMU parameters the numpy reference does not take (left out): " + ", ".join(unknown))
 
     print("fine FMU run ...", flush=True)
     fine_set = [(vr["rel_tolerance"], args.fine_tol)]
@@ -399,8 +439,7 @@ def measure(args):
         if c_out is None:
             c_out = out
         elif not same_output(c_out, out):
-            notes.append(f"C driver repeat {i + 1} differs from repeat 1: "
-                         "the FMU is not deterministic")
+            notes.append(f"C driver repeat {i + 1} differs from repeat 1: the FMU is not deterministic")
         wall, out = run_fmpy(ctx)
         fmpy_walls.append(wall)
         if fmpy_out is None:
@@ -417,39 +456,42 @@ def measure(args):
 
     if not same_output(c_out, fmpy_out):
         d = deviation(fmpy_out, c_out)
-        notes.append(f"fmpy and the C driver give different bit_speed for the "
-                     f"same run (max difference {d['max']:.3g} rad/s)")
+        notes.append(
+            f"fmpy and the C driver give different bit_speed for the same run (max difference {d['max']:.3g} rad/s)"
+        )
     for name, out in (("C driver", c_out), ("fmpy", fmpy_out), ("numpy", np_out)):
         if out is not None and abs(out["time"][-1] - args.stop) > 0.5 * args.step:
-            notes.append(f"{name} ended at t = {out['time'][-1]:.9g}, "
-                         f"not {args.stop:g}")
+            notes.append(f"{name} ended at t = {out['time'][-1]:.9g}, not {args.stop:g}")
     if fine_np is not None:
         d = deviation(fine_fmu, fine_np)
-        notes.append(f"the two fine runs differ by {d['rms']:.3g} rad/s RMS, "
-                     f"{d['max']:.3g} rad/s max; they separate (> {SEPARATION:g} "
-                     f"rad/s) first at t = {fmt(d['separated_at'], '.3f')} s")
+        notes.append(
+            f"the two fine runs differ by {d['rms']:.3g} rad/s RMS, "
+            f"{d['max']:.3g} rad/s max; they separate (> {SEPARATION:g} "
+            f"rad/s) first at t = {fmt(d['separated_at'], '.3f')} s"
+        )
     fv = friction_violations(fmpy_out, ctx["params"], ctx["inputs"])
     if fv and fv["samples"]:
-        notes.append(f"friction law: the FMU reports `stuck` with |tob| above the "
-                     f"static friction torque {fv['static_torque']:.1f} N.m in "
-                     f"{fv['samples']} samples (first at t = {fv['first_time']:.3f} s, "
-                     f"up to {fv['max_tob']:.1f} N.m): missed break-aways")
+        notes.append(
+            f"friction law: the FMU reports `stuck` with |tob| above the "
+            f"static friction torque {fv['static_torque']:.1f} N.m in "
+            f"{fv['samples']} samples (first at t = {fv['first_time']:.3f} s, "
+            f"up to {fv['max_tob']:.1f} N.m): missed break-aways"
+        )
 
     np_name = f"numpy reference (dt {args.numpy_dt:g} s)"
     runs = {
-        "FMU fine": {"wall": fine_stats["wall_time"],
-                     "rtf": fine_stats["realtime_factor"], "out": fine_fmu,
-                     "driver": fine_stats},
-        "FMU via C driver": {"wall": c_wall, "rtf": args.stop / c_wall,
-                             "out": c_out, "driver": c_stats},
-        "FMU via fmpy": {"wall": fmpy_wall, "rtf": args.stop / fmpy_wall,
-                         "out": fmpy_out, "walls": fmpy_walls},
+        "FMU fine": {
+            "wall": fine_stats["wall_time"],
+            "rtf": fine_stats["realtime_factor"],
+            "out": fine_fmu,
+            "driver": fine_stats,
+        },
+        "FMU via C driver": {"wall": c_wall, "rtf": args.stop / c_wall, "out": c_out, "driver": c_stats},
+        "FMU via fmpy": {"wall": fmpy_wall, "rtf": args.stop / fmpy_wall, "out": fmpy_out, "walls": fmpy_walls},
     }
     if ctx["ref"] is not None:
-        runs[np_name] = {"wall": np_wall, "rtf": args.stop / np_wall,
-                         "out": np_out, "walls": np_walls}
-        runs["numpy fine"] = {"wall": fine_np_wall,
-                              "rtf": args.stop / fine_np_wall, "out": fine_np}
+        runs[np_name] = {"wall": np_wall, "rtf": args.stop / np_wall, "out": np_out, "walls": np_walls}
+        runs["numpy fine"] = {"wall": fine_np_wall, "rtf": args.stop / fine_np_wall, "out": fine_np}
     for run in runs.values():
         run["accuracy"] = accuracy(run.pop("out"), fine_fmu, fine_np)
 
@@ -460,8 +502,11 @@ def measure(args):
         np_d = runs[np_name]["accuracy"][f"vs_fine_{key}"] if np_name in runs else None
         fmu_rms = fmu_d["rms"] if fmu_d else None
         np_rms = np_d["rms"] if np_d else None
-        acc[key] = {"fmu_rms": fmu_rms, "numpy_rms": np_rms,
-                    "met": None if None in (fmu_rms, np_rms) else fmu_rms <= np_rms}
+        acc[key] = {
+            "fmu_rms": fmu_rms,
+            "numpy_rms": np_rms,
+            "met": None if None in (fmu_rms, np_rms) else fmu_rms <= np_rms,
+        }
     mean_step = med([st["mean_us"] for st in c_stats]) * 1e-6
     s = {
         "rtf": args.stop / c_wall,
@@ -470,8 +515,7 @@ def measure(args):
         "p99_us": med([st["p99_us"] for st in c_stats]),
         "max_us": med([st["max_us"] for st in c_stats]),
         "clock_ns": med([st["clock_ns"] for st in c_stats]),
-        "clock_share": med([2e-9 * st["clock_ns"] * st["steps"] / st["wall_time"]
-                            for st in c_stats]),
+        "clock_share": med([2e-9 * st["clock_ns"] * st["steps"] / st["wall_time"] for st in c_stats]),
         "fmpy_rtf": args.stop / fmpy_wall,
         "numpy_rtf": args.stop / np_wall if np_wall else None,
         "speedup": speedup,
@@ -483,22 +527,33 @@ def measure(args):
     s["speedup_met"] = None if speedup is None else speedup >= TARGET_SPEEDUP
     # Equal or better accuracy must hold against both fine runs: each alone
     # favours its own implementation.
-    acc_met = (None if None in (acc["fmu"]["met"], acc["numpy"]["met"])
-               else acc["fmu"]["met"] and acc["numpy"]["met"])
-    s["combined_met"] = (None if None in (s["speedup_met"], acc_met)
-                         else s["speedup_met"] and acc_met)
+    acc_met = None if None in (acc["fmu"]["met"], acc["numpy"]["met"]) else acc["fmu"]["met"] and acc["numpy"]["met"]
+    s["combined_met"] = None if None in (s["speedup_met"], acc_met) else s["speedup_met"] and acc_met
 
     mach = machine()
     mach["loadavg_end"] = os.getloadavg()
-    cfg = {k: getattr(args, k) for k in ("stop", "step", "repeat", "numpy_dt",
-                                         "fine_tol", "fine_wave_dt", "fine_numpy_dt")}
-    cfg.update({"fmu": str(args.fmu), "reference": str(args.reference),
-                "fmu_sha256": hashlib.sha256(args.fmu.read_bytes()).hexdigest(),
-                "targets": {"rtf": TARGET_RTF, "p99_us": TARGET_P99_US,
-                            "speedup": TARGET_SPEEDUP}})
-    return {"config": cfg, "git": git_revision(), "machine": mach,
-            "parameters": ctx["params"], "inputs": ctx["inputs"], "summary": s,
-            "runs": runs, "friction_check": fv, "notes": notes}
+    cfg = {
+        k: getattr(args, k) for k in ("stop", "step", "repeat", "numpy_dt", "fine_tol", "fine_wave_dt", "fine_numpy_dt")
+    }
+    cfg.update(
+        {
+            "fmu": str(args.fmu),
+            "reference": str(args.reference),
+            "fmu_sha256": hashlib.sha256(args.fmu.read_bytes()).hexdigest(),
+            "targets": {"rtf": TARGET_RTF, "p99_us": TARGET_P99_US, "speedup": TARGET_SPEEDUP},
+        }
+    )
+    return {
+        "config": cfg,
+        "git": git_revision(),
+        "machine": mach,
+        "parameters": ctx["params"],
+        "inputs": ctx["inputs"],
+        "summary": s,
+        "runs": runs,
+        "friction_check": fv,
+        "notes": notes,
+    }
 
 
 def main():

@@ -62,13 +62,10 @@ drive_speed = {{ start = 20, stop = 300, num = {n}, unit = "rpm" }}
 
 def parse_args():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--fmu", type=Path, default=ROOT / "dist" / "Drillstring.fmu",
-                   help="FMU (default: %(default)s)")
-    p.add_argument("--points", type=int, default=48,
-                   help="points of the throughput sweep (even; default %(default)s)")
+    p.add_argument("--fmu", type=Path, default=ROOT / "dist" / "Drillstring.fmu", help="FMU (default: %(default)s)")
+    p.add_argument("--points", type=int, default=48, help="points of the throughput sweep (even; default %(default)s)")
     p.add_argument("--repeat", type=int, default=2, help="interleaved repeats of each mode")
-    p.add_argument("--skip-study", action="store_true",
-                   help="leave out the 81-combination critical-speed study")
+    p.add_argument("--skip-study", action="store_true", help="leave out the 81-combination critical-speed study")
     p.add_argument("--strict", action="store_true", help="exit 1 if a target is missed")
     args = p.parse_args()
     if args.points < 2 or args.points % 2 or args.repeat < 1:
@@ -90,18 +87,26 @@ def machine():
     except OSError:
         pass
     try:
-        rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
-                             capture_output=True, text=True).stdout.strip()
+        rev = subprocess.run(
+            ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+        ).stdout.strip()
     except OSError:
         rev = "?"
-    return {"cores": cores, "cpu": cpu, "python": platform.python_version(),
-            "platform": platform.platform(), "git": rev, "loadavg_start": os.getloadavg()}
+    return {
+        "cores": cores,
+        "cpu": cpu,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "git": rev,
+        "loadavg_start": os.getloadavg(),
+    }
 
 
 def fmpy_vs_runner(package, repeat):
     """Seconds of one 90 s point through fmpy.simulate_fmu and through run_fmu (medians)."""
     from drillsim.fmu import simulate
     from drillsim.sweeps.worker import run_fmu
+
     values = {"initial_state": "rest", "drive_speed": 2 * math.pi}
     outs = ["bit_speed", "surface_speed", "stuck", "bit_bounce"]
     a, b = [], []
@@ -126,6 +131,7 @@ class CpuSampler(threading.Thread):
     def __init__(self):
         super().__init__(daemon=True)
         import psutil
+
         self.me = psutil.Process()
         self.start_cpu = self._cpu(self.me)
         self.seen = {}
@@ -160,6 +166,7 @@ def package_path(package):
 def throughput(args, package, spec):
     from drillsim.sweeps.executor import ExecutorSpec
     from drillsim.sweeps.sweep import run_sweep
+
     runs = {"sequential": [], "1 worker": [], "2 workers": []}
     modes = [("sequential", 0), ("1 worker", 1), ("2 workers", 2)]
     reference = None
@@ -168,8 +175,7 @@ def throughput(args, package, spec):
             out = BUILD / "sweep_tmp" / name.replace(" ", "_")
             sampler = CpuSampler()
             sampler.start()
-            s = run_sweep(spec, out, package, ExecutorSpec(workers=workers), progress=False,
-                          restart=True)
+            s = run_sweep(spec, out, package, ExecutorSpec(workers=workers), progress=False, restart=True)
             cpu = sampler.stop()
             if s["ok"] != s["points"]:
                 raise RuntimeError(f"{name}: {s['ok']} of {s['points']} points ok")
@@ -178,17 +184,22 @@ def throughput(args, package, spec):
                 reference = text
             elif text != reference:
                 raise RuntimeError(f"{name}: the rows differ from the first run's")
-            rec = {k: s[k] for k in ("seconds", "startup_seconds", "run_seconds",
-                                     "points_per_minute", "run_points_per_minute")}
+            rec = {
+                k: s[k]
+                for k in ("seconds", "startup_seconds", "run_seconds", "points_per_minute", "run_points_per_minute")
+            }
             rec["cpu_seconds"] = cpu
             rec["cores_used"] = cpu / s["seconds"]
             rec["loadavg"] = os.getloadavg()[0]
             runs[name].append(rec)
-            print(f"  repeat {rep + 1}, {name:10s}: {s['seconds']:6.2f} s "
-                  f"(cluster start {s['startup_seconds']:.2f} s), "
-                  f"{s['points_per_minute']:6.1f} points/min end to end, "
-                  f"{s['run_points_per_minute']:6.1f} after start; CPU {cpu:.1f} s = "
-                  f"{rec['cores_used']:.2f} cores; load {rec['loadavg']:.2f}", flush=True)
+            print(
+                f"  repeat {rep + 1}, {name:10s}: {s['seconds']:6.2f} s "
+                f"(cluster start {s['startup_seconds']:.2f} s), "
+                f"{s['points_per_minute']:6.1f} points/min end to end, "
+                f"{s['run_points_per_minute']:6.1f} after start; CPU {cpu:.1f} s = "
+                f"{rec['cores_used']:.2f} cores; load {rec['loadavg']:.2f}",
+                flush=True,
+            )
     best = {name: max(r, key=lambda x: x["run_points_per_minute"]) for name, r in runs.items()}
     shutil.rmtree(BUILD / "sweep_tmp", ignore_errors=True)
     return runs, best
@@ -198,51 +209,74 @@ def study(package):
     from drillsim.sweeps.critical_speed import run_critical_speed
     from drillsim.sweeps.executor import ExecutorSpec
     from drillsim.sweeps.spec import load_sweep
+
     spec = load_sweep(ROOT / "examples" / "sweeps" / "dlpm_table2.toml", package_path(package))
     out = BUILD / "dlpm_table2"
-    s = run_critical_speed(spec, out, package, ExecutorSpec(workers=2), progress=False,
-                           restart=True)
+    s = run_critical_speed(spec, out, package, ExecutorSpec(workers=2), progress=False, restart=True)
     runs = 0
     import csv
+
     with open(s["csv"], newline="") as f:
         rows = list(csv.DictReader(f))
     runs = sum(int(r["runs"]) for r in rows)
-    return {"seconds": s["seconds"], "combinations": s["points"], "ok": s["ok"],
-            "out_of_range": s["other"], "failed": s["failed"], "error": s["error"],
-            "fmu_runs": runs, "csv": str(s["csv"]), "plots": [str(p) for p in s["plots"]]}
+    return {
+        "seconds": s["seconds"],
+        "combinations": s["points"],
+        "ok": s["ok"],
+        "out_of_range": s["other"],
+        "failed": s["failed"],
+        "error": s["error"],
+        "fmu_runs": runs,
+        "csv": str(s["csv"]),
+        "plots": [str(p) for p in s["plots"]],
+    }
 
 
 def report(result):
     m, t = result["machine"], result["throughput"]
-    lines = ["# Sweep benchmark", "",
-             f"{m['cores']} cores, {m['cpu']}, Python {m['python']}; load average "
-             f"{m['loadavg_start'][0]:.2f} at start, {m['loadavg_end'][0]:.2f} at end "
-             f"(the machine is shared). Revision {m['git']}.", "",
-             f"## Throughput: {t['points']} points, 90 s at 2 ms from rest, best of "
-             f"{t['repeat']} interleaved repeats", "",
-             "| mode | wall [s] | cluster start [s] | points/min end to end | "
-             "points/min after start | CPU [s] | cores used | load avg |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "# Sweep benchmark",
+        "",
+        f"{m['cores']} cores, {m['cpu']}, Python {m['python']}; load average "
+        f"{m['loadavg_start'][0]:.2f} at start, {m['loadavg_end'][0]:.2f} at end "
+        f"(the machine is shared). Revision {m['git']}.",
+        "",
+        f"## Throughput: {t['points']} points, 90 s at 2 ms from rest, best of {t['repeat']} interleaved repeats",
+        "",
+        "| mode | wall [s] | cluster start [s] | points/min end to end | "
+        "points/min after start | CPU [s] | cores used | load avg |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for name, b in t["best"].items():
-        lines.append(f"| {name} | {b['seconds']:.2f} | {b['startup_seconds']:.2f} | "
-                     f"{b['points_per_minute']:.1f} | {b['run_points_per_minute']:.1f} | "
-                     f"{b['cpu_seconds']:.1f} | {b['cores_used']:.2f} | {b['loadavg']:.2f} |")
-    lines += ["", f"2 workers / 1 worker: **{t['scaling']:.2f}x** after start "
-              f"({t['scaling_end_to_end']:.2f}x end to end); target >= {TARGET_SCALING}x "
-              f"after start: {'met' if t['scaling'] >= TARGET_SCALING else 'MISSED'}. "
-              f"CPU seconds per point: 1 worker {t['cpu_per_point']['1 worker']:.3f}, "
-              f"2 workers {t['cpu_per_point']['2 workers']:.3f} (equal = no parallel overhead; "
-              "a scaling below 2 with 'cores used' below 2 means other jobs held the CPUs).",
-              f"One point: fmpy.simulate_fmu {result['fmpy_s']:.3f} s, sweep runner "
-              f"{result['runner_s']:.3f} s (medians).", ""]
+        lines.append(
+            f"| {name} | {b['seconds']:.2f} | {b['startup_seconds']:.2f} | "
+            f"{b['points_per_minute']:.1f} | {b['run_points_per_minute']:.1f} | "
+            f"{b['cpu_seconds']:.1f} | {b['cores_used']:.2f} | {b['loadavg']:.2f} |"
+        )
+    lines += [
+        "",
+        f"2 workers / 1 worker: **{t['scaling']:.2f}x** after start "
+        f"({t['scaling_end_to_end']:.2f}x end to end); target >= {TARGET_SCALING}x "
+        f"after start: {'met' if t['scaling'] >= TARGET_SCALING else 'MISSED'}. "
+        f"CPU seconds per point: 1 worker {t['cpu_per_point']['1 worker']:.3f}, "
+        f"2 workers {t['cpu_per_point']['2 workers']:.3f} (equal = no parallel overhead; "
+        "a scaling below 2 with 'cores used' below 2 means other jobs held the CPUs).",
+        f"One point: fmpy.simulate_fmu {result['fmpy_s']:.3f} s, sweep runner {result['runner_s']:.3f} s (medians).",
+        "",
+    ]
     if result.get("study"):
         s = result["study"]
-        lines += ["## DLPM paper Table 2 (81 combinations, bisection to 2 rpm, 2 workers)", "",
-                  f"{s['seconds']:.1f} s for {s['combinations']} combinations "
-                  f"({s['fmu_runs']} FMU runs): {s['ok']} ok, {s['out_of_range']} out of range, "
-                  f"{s['failed']} failed, {s['error']} error; target < {TARGET_STUDY_S:.0f} s: "
-                  f"{'met' if s['seconds'] < TARGET_STUDY_S else 'MISSED'}.", "",
-                  f"CSV and plots: {Path(s['csv']).parent}", ""]
+        lines += [
+            "## DLPM paper Table 2 (81 combinations, bisection to 2 rpm, 2 workers)",
+            "",
+            f"{s['seconds']:.1f} s for {s['combinations']} combinations "
+            f"({s['fmu_runs']} FMU runs): {s['ok']} ok, {s['out_of_range']} out of range, "
+            f"{s['failed']} failed, {s['error']} error; target < {TARGET_STUDY_S:.0f} s: "
+            f"{'met' if s['seconds'] < TARGET_STUDY_S else 'MISSED'}.",
+            "",
+            f"CSV and plots: {Path(s['csv']).parent}",
+            "",
+        ]
     return "\n".join(lines)
 
 
@@ -253,12 +287,12 @@ def main():
         return 2
     from drillsim.sweeps.spec import parse_sweep
     from drillsim.sweeps.worker import FmuPackage
+
     package = FmuPackage.from_path(args.fmu)
     _PATHS[package.digest] = args.fmu
     BUILD.mkdir(parents=True, exist_ok=True)
     result = {"machine": machine()}
-    spec = parse_sweep(tomllib.loads(THROUGHPUT_SWEEP.format(n=args.points // 2)), package,
-                       "bench.toml")
+    spec = parse_sweep(tomllib.loads(THROUGHPUT_SWEEP.format(n=args.points // 2)), package, "bench.toml")
     try:
         print("one point, fmpy.simulate_fmu vs the sweep runner ...", flush=True)
         result["fmpy_s"], result["runner_s"] = fmpy_vs_runner(package, args.repeat)
@@ -268,9 +302,15 @@ def main():
         scaling = best["2 workers"]["run_points_per_minute"] / best["1 worker"]["run_points_per_minute"]
         scaling_e2e = best["2 workers"]["points_per_minute"] / best["1 worker"]["points_per_minute"]
         cpp = {n: b["cpu_seconds"] / args.points for n, b in best.items()}
-        result["throughput"] = {"points": args.points, "repeat": args.repeat, "runs": runs,
-                                "best": best, "scaling": scaling,
-                                "scaling_end_to_end": scaling_e2e, "cpu_per_point": cpp}
+        result["throughput"] = {
+            "points": args.points,
+            "repeat": args.repeat,
+            "runs": runs,
+            "best": best,
+            "scaling": scaling,
+            "scaling_end_to_end": scaling_e2e,
+            "cpu_per_point": cpp,
+        }
         if not args.skip_study:
             print("DLPM paper Table 2: 81 combinations on 2 workers ...", flush=True)
             result["study"] = study(package)
@@ -283,8 +323,9 @@ def main():
     (BUILD / "sweep_results.md").write_text(text)
     (BUILD / "sweep_results.json").write_text(json.dumps(result, indent=2, default=str) + "\n")
     print(f"written: {BUILD / 'sweep_results.md'}, {BUILD / 'sweep_results.json'}")
-    missed = result["throughput"]["scaling"] < TARGET_SCALING or \
-        (result.get("study") and result["study"]["seconds"] >= TARGET_STUDY_S)
+    missed = result["throughput"]["scaling"] < TARGET_SCALING or (
+        result.get("study") and result["study"]["seconds"] >= TARGET_STUDY_S
+    )
     return 1 if (missed and args.strict) else 0
 
 

@@ -56,23 +56,31 @@ def closure(sources, search):
 
 
 def build_description(name, sources, include_dirs, libraries):
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
-             '<!-- FMI 3.0 build description, allowed in sources/ of an FMI 2.0 FMU since FMI 2.0.4.',
-             '     Not included: the FMI 2.0 headers (fmi2Functions.h, fmi2FunctionTypes.h, fmi2TypesPlatform.h)',
-             '     of the FMI standard, https://github.com/modelica/fmi-standard (also in fmpy\'s c-code/). -->',
-             '<fmiBuildDescription fmiVersion="3.0">',
-             f'  <BuildConfiguration modelIdentifier="{name}" description='
-             + quoteattr(f"{name} as shipped: the generic FMI 2.0 layer, the models and bit laws, the variable "
-                         "tables generated from modelDescription/, linked with SUNDIALS CVODE 6 (static)") + '>',
-             f'    <SourceFileSet language="C99" compiler="gcc" compilerOptions="{COMPILER_OPTIONS}">']
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        "<!-- FMI 3.0 build description, allowed in sources/ of an FMI 2.0 FMU since FMI 2.0.4.",
+        "     Not included: the FMI 2.0 headers (fmi2Functions.h, fmi2FunctionTypes.h, fmi2TypesPlatform.h)",
+        "     of the FMI standard, https://github.com/modelica/fmi-standard (also in fmpy's c-code/). -->",
+        '<fmiBuildDescription fmiVersion="3.0">',
+        f'  <BuildConfiguration modelIdentifier="{name}" description='
+        + quoteattr(
+            f"{name} as shipped: the generic FMI 2.0 layer, the models and bit laws, the variable "
+            "tables generated from modelDescription/, linked with SUNDIALS CVODE 6 (static)"
+        )
+        + ">",
+        f'    <SourceFileSet language="C99" compiler="gcc" compilerOptions="{COMPILER_OPTIONS}">',
+    ]
     lines += [f'      <SourceFile name="{s.as_posix()}"/>' for s in sources]
     lines.append('      <PreprocessorDefinition name="_POSIX_C_SOURCE" value="200809L"/>')
     lines.append('      <PreprocessorDefinition name="NDEBUG"/>')
     lines += [f'      <IncludeDirectory name="{d.as_posix()}"/>' for d in include_dirs]
-    lines.append('    </SourceFileSet>')
-    lines += [f'    <Library name="sundials_{lib}" version="6" external="true" '
-              f'description="SUNDIALS {lib} (Debian: libsundials-dev), linked statically"/>' for lib in libraries]
-    lines += ['  </BuildConfiguration>', '</fmiBuildDescription>', '']
+    lines.append("    </SourceFileSet>")
+    lines += [
+        f'    <Library name="sundials_{lib}" version="6" external="true" '
+        f'description="SUNDIALS {lib} (Debian: libsundials-dev), linked statically"/>'
+        for lib in libraries
+    ]
+    lines += ["  </BuildConfiguration>", "</fmiBuildDescription>", ""]
     return "\n".join(lines)
 
 
@@ -99,11 +107,13 @@ def main():
     libraries = a.libraries.split()
     (a.out / "buildDescription.xml").write_text(build_description(a.name, sources, include_dirs, libraries))
     template = (HERE / "source-fmu" / "CMakeLists.txt").read_text()
-    cmake = (template.replace("@NAME@", a.name)
-             .replace("@SOURCES@", "\n    ".join(s.as_posix() for s in sources))
-             .replace("@INCLUDE_DIRS@", " ".join(d.as_posix() for d in include_dirs))
-             .replace("@SUNDIALS_LIBRARIES@", " ".join(libraries))
-             .replace("@COMPILER_OPTIONS@", COMPILER_OPTIONS))
+    cmake = (
+        template.replace("@NAME@", a.name)
+        .replace("@SOURCES@", "\n    ".join(s.as_posix() for s in sources))
+        .replace("@INCLUDE_DIRS@", " ".join(d.as_posix() for d in include_dirs))
+        .replace("@SUNDIALS_LIBRARIES@", " ".join(libraries))
+        .replace("@COMPILER_OPTIONS@", COMPILER_OPTIONS)
+    )
     (a.out / "CMakeLists.txt").write_text(cmake)
 
 

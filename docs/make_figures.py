@@ -37,8 +37,16 @@ RPM = 2 * math.pi / 60
 # thesis Table 5-3: string A, 20 pipe + 4 collar elements [rad/s]
 THESIS_TORSIONAL = [1.705, 10.1197, 19.8168, 29.7083, 39.699]
 THESIS_AXIAL = [4.0076, 17.2617, 32.8832, 48.9437, 65.028]
-STRING_A = {"model": "fe", "pipe_length": 1000.0, "pipe_id": 0.095, "collar_length": 200.0,
-            "bha_inertia": 0.0, "bha_damping": 0.0, "wob_setpoint": 1e5, "friction_law": "none"}
+STRING_A = {
+    "model": "fe",
+    "pipe_length": 1000.0,
+    "pipe_id": 0.095,
+    "collar_length": 200.0,
+    "bha_inertia": 0.0,
+    "bha_damping": 0.0,
+    "wob_setpoint": 1e5,
+    "friction_law": "none",
+}
 
 
 def save(fig, name):
@@ -58,12 +66,15 @@ def dlpm_figure():
     early = got["time"] <= 40.0
     rms = float(np.sqrt(np.mean((got["bit_speed"][early] - ref["bit_speed"][early]) ** 2)))
     late, late_ref = got["time"] >= 5.0, ref["time"] >= 5.0
-    print(f"DLPM 60 rpm: stuck fraction 5-60 s {got['stuck'][late].mean():.4f} (reference "
-          f"{ref['stuck'][late_ref].mean():.4f}), peak {got['bit_speed'][late].max():.3f} rad/s (reference "
-          f"{ref['bit_speed'][late_ref].max():.3f}), bit speed RMS difference 0-40 s {rms:.4f} rad/s")
+    print(
+        f"DLPM 60 rpm: stuck fraction 5-60 s {got['stuck'][late].mean():.4f} (reference "
+        f"{ref['stuck'][late_ref].mean():.4f}), peak {got['bit_speed'][late].max():.3f} rad/s (reference "
+        f"{ref['bit_speed'][late_ref].max():.3f}), bit speed RMS difference 0-40 s {rms:.4f} rad/s"
+    )
     fig, (ax, dx) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
-    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75",
-            label="numpy reference (tests/support/reference_dlpm.py)")
+    ax.plot(
+        ref["time"], ref["bit_speed"], lw=2.5, color="0.75", label="numpy reference (tests/support/reference_dlpm.py)"
+    )
     ax.plot(got["time"], got["bit_speed"], lw=0.9, color="C0", label="FMU, model = dlpm")
     ax.axhline(omega, color="C3", lw=0.8, ls="--", label="table speed 60 RPM")
     ax.set_ylabel("bit speed [rad/s]")
@@ -81,12 +92,19 @@ def lumped_figure():
         got = fmu.run(150.0, h=1e-2, outputs=["bit_speed", "stuck", "surface_speed"])
     ref = simulate_lumped(reference_params(params), 150.0, output_interval=1e-2)
     late, late_ref = got["time"] > 80, ref["time"] > 80
-    print(f"lumped Navarro-Lopez 10 kN.m: stuck fraction 80-150 s {got['stuck'][late].mean():.4f} (reference "
-          f"{ref['stuck'][late_ref].mean():.4f}), peak {got['bit_speed'][late].max():.4f} rad/s (reference "
-          f"{ref['bit_speed'][late_ref].max():.4f})")
+    print(
+        f"lumped Navarro-Lopez 10 kN.m: stuck fraction 80-150 s {got['stuck'][late].mean():.4f} (reference "
+        f"{ref['stuck'][late_ref].mean():.4f}), peak {got['bit_speed'][late].max():.4f} rad/s (reference "
+        f"{ref['bit_speed'][late_ref].max():.4f})"
+    )
     fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(ref["time"], ref["bit_speed"], lw=2.5, color="0.75",
-            label="solve_ivp reference, bit (tests/support/reference_lumped.py)")
+    ax.plot(
+        ref["time"],
+        ref["bit_speed"],
+        lw=2.5,
+        color="0.75",
+        label="solve_ivp reference, bit (tests/support/reference_lumped.py)",
+    )
     ax.plot(got["time"], got["bit_speed"], lw=0.9, color="C0", label="FMU, model = lumped, bit")
     ax.plot(got["time"], got["surface_speed"], lw=0.9, color="C2", label="FMU, drive (disc 1)")
     ax.set_xlabel("time [s]")
@@ -101,9 +119,11 @@ def fe_figure():
         got = {f: np.array(fmu.get(*[f"{f}_frequency_{k}" for k in range(1, 6)])) for f in ("torsional", "axial")}
         got["bending"] = np.array(fmu.get(*[f"bending_frequency_{k}" for k in range(1, 7)]))
     p = fe_reference.STRING_A
-    ref = {"torsional": fe_reference.family_frequencies(p, "torsion"),
-           "axial": fe_reference.family_frequencies(p, "axial"),
-           "bending": fe_reference.bending_frequencies(p, 0.0)}
+    ref = {
+        "torsional": fe_reference.family_frequencies(p, "torsion"),
+        "axial": fe_reference.family_frequencies(p, "axial"),
+        "bending": fe_reference.bending_frequencies(p, 0.0),
+    }
     thesis = {"torsional": np.array(THESIS_TORSIONAL), "axial": np.array(THESIS_AXIAL)}
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.8))
     for ax, family in zip(axes, ("torsional", "axial", "bending")):
@@ -113,11 +133,15 @@ def fe_figure():
         if family in thesis:
             ax.plot(k, thesis[family], "+", ms=12, color="C3", label="thesis Table 5-3")
             worst = np.max(np.abs(got[family] / thesis[family] - 1))
-            print(f"FE {family}: {np.round(got[family], 4).tolist()} rad/s; largest relative difference to "
-                  f"the thesis {worst:.1e}, to the reference {np.max(np.abs(got[family] / ref[family] - 1)):.1e}")
+            print(
+                f"FE {family}: {np.round(got[family], 4).tolist()} rad/s; largest relative difference to "
+                f"the thesis {worst:.1e}, to the reference {np.max(np.abs(got[family] / ref[family] - 1)):.1e}"
+            )
         else:
-            print(f"FE {family} (0 rpm): {np.round(got[family], 4).tolist()} rad/s; largest relative difference "
-                  f"to the reference {np.max(np.abs(got[family] / ref[family] - 1)):.1e}")
+            print(
+                f"FE {family} (0 rpm): {np.round(got[family], 4).tolist()} rad/s; largest relative difference "
+                f"to the reference {np.max(np.abs(got[family] / ref[family] - 1)):.1e}"
+            )
         ax.set_title(f"{family}")
         ax.set_xlabel("mode")
         ax.set_xticks(k)

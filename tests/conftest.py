@@ -10,8 +10,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "support"))
 
 
 def pytest_configure(config):
-    config.addinivalue_line("markers", "slow: long-running checks (valgrind, importers built from source); "
-                                       "deselect with -m 'not slow'")
+    config.addinivalue_line(
+        "markers", "slow: long-running checks (valgrind, importers built from source); deselect with -m 'not slow'"
+    )
 
 
 # fmpy 0.3.32's native logger proxy (fmpy/logging) keeps one global Python callback:

@@ -21,13 +21,33 @@ TAU_AX = LENGTH * math.sqrt(RHO / E)
 FEED = 30.0 / 3600.0
 RPM = math.pi / 30
 
-FORMATION = dict(model="dlpm", bit_rock_law="formation_contact", hook_speed=FEED, formation_stiffness=50e6,
-                 rock_profile_amplitude=1e-3, axial_damping=20000.0, axial_mass=40000.0)
+FORMATION = dict(
+    model="dlpm",
+    bit_rock_law="formation_contact",
+    hook_speed=FEED,
+    formation_stiffness=50e6,
+    rock_profile_amplitude=1e-3,
+    axial_damping=20000.0,
+    axial_mass=40000.0,
+)
 # the Aarsnes-Detournay dimensional case (docs/theory/bit_rock.md) on the distributed string; a
 # BHA of 100 kg.m2 with 300 N.m.s/rad of damping, no axial damper (the line only)
-AD = dict(model="dlpm", bit_rock_law="rgd", pipe_od=0.127, pipe_id=0.108, youngs_modulus=200e9, shear_modulus=77e9,
-          density=8000.0, bit_radius=0.108, hook_speed=FEED, wob_setpoint=0.0, bha_damping=300.0,
-          bha_inertia=100.0, axial_damping=0.0, axial_mass=40000.0)
+AD = dict(
+    model="dlpm",
+    bit_rock_law="rgd",
+    pipe_od=0.127,
+    pipe_id=0.108,
+    youngs_modulus=200e9,
+    shear_modulus=77e9,
+    density=8000.0,
+    bit_radius=0.108,
+    hook_speed=FEED,
+    wob_setpoint=0.0,
+    bha_damping=300.0,
+    bha_inertia=100.0,
+    axial_damping=0.0,
+    axial_mass=40000.0,
+)
 LAW = dict(a=0.108, eps=60e6, zeta=0.6, sigma=60e6, wear=1.2e-3, mu=0.6, gamma=1.0)
 
 
@@ -36,8 +56,15 @@ def test_hook_speed_step_reaches_the_bit_after_the_axial_travel_time():
     resting unloaded on the rock (rgd, W0 = 0, no rotation), does not move before
     tau = L sqrt(rho/E) (0.387 s, closed form) and then accelerates at 2 Z V / M
     (the wave doubles at the bit; the rock has hardly been pressed yet)."""
-    with Drillstring(model="dlpm", bit_rock_law="rgd", friction_law="none", drive_speed=0.0, wob_setpoint=0.0,
-                     hook_speed=0.01, axial_damping=0.0) as fmu:
+    with Drillstring(
+        model="dlpm",
+        bit_rock_law="rgd",
+        friction_law="none",
+        drive_speed=0.0,
+        wob_setpoint=0.0,
+        hook_speed=0.01,
+        axial_damping=0.0,
+    ) as fmu:
         r = fmu.run(1.2 * TAU_AX, h=1e-4, outputs=["rop"])
     t, v = r["time"], r["rop"]
     assert np.abs(v[t < TAU_AX - 2e-4]).max() < 1e-12
@@ -49,12 +76,15 @@ def test_hook_speed_step_reaches_the_bit_after_the_axial_travel_time():
 def bar_frequencies(tip_mass, n=5):
     """Roots of Z cos(w tau) = w M sin(w tau): a bar clamped at the top with a tip
     mass at the free bottom (same form as the torsional frequency equation)."""
+
     def f(w):
         return Z_AX * math.cos(w * TAU_AX) - w * tip_mass * math.sin(w * TAU_AX)
+
     grid = np.linspace(1e-6, 80.0, 80001)
     vals = [f(w) for w in grid]
-    roots = [brentq(f, a, b, xtol=1e-13) for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:])
-             if fa * fb < 0]
+    roots = [
+        brentq(f, a, b, xtol=1e-13) for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:]) if fa * fb < 0
+    ]
     return roots[:n]
 
 
@@ -85,14 +115,18 @@ def test_energy_audit_closes_with_axial_waves(collar_length):
         e0 = fmu.get("string_energy")
         r = fmu.run(12.0, h=h, outputs=outs)
         e1 = fmu.get("string_energy")
+
     def trap(y):
         return float(np.sum(0.5 * (y[1:] + y[:-1])) * h)
+
     drive = trap(r["surface_torque"] * r["surface_speed"])
     axial_in = trap((weight - W0 - r["hook_load"]) * FEED + W0 * r["rop"])
     bit = trap(r["tob"] * r["bit_speed"]) + trap(r["wob"] * r["rop"])
     dampers = trap(50.0 * r["bit_speed"] ** 2) + trap(20000.0 * r["rop"] ** 2)
-    print(f"drive {drive:.6g} J, axial in {axial_in:.6g} J, bit {bit:.6g} J, dampers {dampers:.6g} J, "
-          f"stored {e1 - e0:.6g} J")
+    print(
+        f"drive {drive:.6g} J, axial in {axial_in:.6g} J, bit {bit:.6g} J, dampers {dampers:.6g} J, "
+        f"stored {e1 - e0:.6g} J"
+    )
     assert r["stuck"].any() and r["bit_bounce"].any()
     assert drive + axial_in == pytest.approx(bit + dampers + (e1 - e0), rel=1e-4)
 
@@ -100,8 +134,12 @@ def test_energy_audit_closes_with_axial_waves(collar_length):
 def nudged(rpm, t_end=60.0):
     omega = rpm * RPM
     with Drillstring(initial_state="steady", drive_speed=omega, **AD) as fmu:
-        r = fmu.run(t_end, h=1e-2, outputs=["bit_speed", "stuck", "wob", "tob", "rop", "depth_of_cut", "hook_load"],
-                    inputs=lambda t: {"drive_speed": omega * (1.001 if 1.0 <= t < 2.0 else 1.0)})
+        r = fmu.run(
+            t_end,
+            h=1e-2,
+            outputs=["bit_speed", "stuck", "wob", "tob", "rop", "depth_of_cut", "hook_load"],
+            inputs=lambda t: {"drive_speed": omega * (1.001 if 1.0 <= t < 2.0 else 1.0)},
+        )
         assert not fmu.errors()
     return r
 
@@ -116,8 +154,14 @@ def test_rgd_steady_drilling_on_the_distributed_string_has_the_closed_form_value
     r = nudged(180.0)
     late = r["time"] > 50
     assert np.ptp(r["bit_speed"][(r["time"] > 1) & (r["time"] < 10)]) > 1e-3 * omega
-    for name, value in (("depth_of_cut", d), ("wob", W), ("tob", T), ("rop", FEED), ("bit_speed", omega),
-                        ("hook_load", weight - W)):
+    for name, value in (
+        ("depth_of_cut", d),
+        ("wob", W),
+        ("tob", T),
+        ("rop", FEED),
+        ("bit_speed", omega),
+        ("hook_load", weight - W),
+    ):
         np.testing.assert_allclose(r[name][late], value, rtol=2e-4, err_msg=name)
 
 
@@ -143,8 +187,18 @@ def test_distributed_outputs_are_finite_and_wob_never_negative(case):
     """Violent regimes on the distributed string: every output finite, WOB >= 0,
     bit_bounce exactly when the contact force is zero."""
     params = dict(FORMATION, drive_speed=20.0) if case == "formation bounce" else dict(AD, drive_speed=30 * RPM)
-    outs = ["bit_speed", "wob", "tob", "surface_torque", "bit_depth", "rop", "hook_load", "depth_of_cut", "stuck",
-            "bit_bounce"]
+    outs = [
+        "bit_speed",
+        "wob",
+        "tob",
+        "surface_torque",
+        "bit_depth",
+        "rop",
+        "hook_load",
+        "depth_of_cut",
+        "stuck",
+        "bit_bounce",
+    ]
     with Drillstring(**params) as fmu:
         r = fmu.run(40.0, h=1e-3, outputs=outs)
         assert not fmu.errors()
@@ -156,12 +210,14 @@ def test_distributed_outputs_are_finite_and_wob_never_negative(case):
 
 
 STATE_CONFIGS = {
-    "formation": (dict(FORMATION, drive_speed=6.0, collar_length=200.0),
-                  lambda t: {"drive_speed": 6.0 + 0.5 * math.sin(0.7 * t),
-                             "hook_speed": FEED * (1 + 0.3 * math.sin(1.1 * t))}),
-    "rgd": (dict(AD, drive_speed=60 * RPM),
-            lambda t: {"drive_speed": 60 * RPM * (1 + 0.05 * math.sin(0.5 * t)),
-                       "wob_setpoint": 500.0 * (1 + math.sin(t))}),
+    "formation": (
+        dict(FORMATION, drive_speed=6.0, collar_length=200.0),
+        lambda t: {"drive_speed": 6.0 + 0.5 * math.sin(0.7 * t), "hook_speed": FEED * (1 + 0.3 * math.sin(1.1 * t))},
+    ),
+    "rgd": (
+        dict(AD, drive_speed=60 * RPM),
+        lambda t: {"drive_speed": 60 * RPM * (1 + 0.05 * math.sin(0.5 * t)), "wob_setpoint": 500.0 * (1 + math.sin(t))},
+    ),
 }
 
 
@@ -194,9 +250,12 @@ def test_distributed_axial_state_replays_bit_for_bit(config):
 # the AD case's lines and BHA for the distributed stability oracle (rgd_stability.py)
 _JP = math.pi / 32 * (0.127**4 - 0.108**4)
 _AREA_AD = math.pi / 4 * (0.127**2 - 0.108**2)
-AD_LINES = dict(tor=(_JP * math.sqrt(77e9 * 8000.0), LENGTH * math.sqrt(8000.0 / 77e9)),
-                ax=(_AREA_AD * math.sqrt(200e9 * 8000.0), LENGTH * math.sqrt(8000.0 / 200e9)),
-                bha=(100.0, 300.0, 40000.0, 0.0), law=(4, LAW["a"], LAW["eps"], LAW["zeta"]))
+AD_LINES = dict(
+    tor=(_JP * math.sqrt(77e9 * 8000.0), LENGTH * math.sqrt(8000.0 / 77e9)),
+    ax=(_AREA_AD * math.sqrt(200e9 * 8000.0), LENGTH * math.sqrt(8000.0 / 200e9)),
+    bha=(100.0, 300.0, 40000.0, 0.0),
+    law=(4, LAW["a"], LAW["eps"], LAW["zeta"]),
+)
 
 
 def component(t, s, omega, t0, t1, window):
@@ -221,12 +280,16 @@ def growth_and_frequency(t, s, omega, t0, t1, window):
     return growth, omega + np.polyfit(c, np.unwrap(np.angle(v)), 1)[0]
 
 
-@pytest.mark.parametrize("rpm, signal, nudge, t0, t1, window, modes", [
-    (30.0, "bit_speed", "drive_speed", 3.0, 7.0, 1.2, 1),
-    (180.0, "wob", "hook_speed", 10.0, 90.0, 8.0, 2),
-])
-def test_rgd_growth_rates_on_the_distributed_string_match_its_linear_stability(rpm, signal, nudge, t0, t1,
-                                                                             window, modes):
+@pytest.mark.parametrize(
+    "rpm, signal, nudge, t0, t1, window, modes",
+    [
+        (30.0, "bit_speed", "drive_speed", 3.0, 7.0, 1.2, 1),
+        (180.0, "wob", "hook_speed", 10.0, 90.0, 8.0, 2),
+    ],
+)
+def test_rgd_growth_rates_on_the_distributed_string_match_its_linear_stability(
+    rpm, signal, nudge, t0, t1, window, modes
+):
     """Independent oracle: the characteristic equation of steady RGD drilling on the
     distributed string (rgd_stability.py: lossless lines loading the BHA by Z coth, the
     depth of cut delayed by one blade passage), derived from the wave equation and the
@@ -245,9 +308,12 @@ def test_rgd_growth_rates_on_the_distributed_string_match_its_linear_stability(r
         assert not any(z.real > 0.1 for z in roots)
     bump = {"drive_speed": omega * (1 + 1e-4), "hook_speed": FEED * 1.01}[nudge]
     with Drillstring(initial_state="steady", drive_speed=omega, **AD) as fmu:
-        r = fmu.run(t1 + 0.5, h=2e-3, outputs=["bit_speed", "wob", "stuck"],
-                    inputs=lambda t: {nudge: bump if 1.0 <= t < 1.1 else
-                                      {"drive_speed": omega, "hook_speed": FEED}[nudge]})
+        r = fmu.run(
+            t1 + 0.5,
+            h=2e-3,
+            outputs=["bit_speed", "wob", "stuck"],
+            inputs=lambda t: {nudge: bump if 1.0 <= t < 1.1 else {"drive_speed": omega, "hook_speed": FEED}[nudge]},
+        )
         assert not fmu.errors()
     assert not r["stuck"][r["time"] <= t1].any()  # still linear
     for z in roots[:modes]:

@@ -23,8 +23,9 @@ def perturbed_steady_run(rpm, t_end=60.0, **kw):
     omega = rpm * RPM
     params = dict(RGD_CASE, initial_state="steady", drive_speed=omega, **kw)
     with Drillstring(**params) as fmu:
-        r = fmu.run(t_end, h=1e-2, outputs=OUTS,
-                    inputs=lambda t: {"drive_speed": omega * (1.001 if 1.0 <= t < 2.0 else 1.0)})
+        r = fmu.run(
+            t_end, h=1e-2, outputs=OUTS, inputs=lambda t: {"drive_speed": omega * (1.001 if 1.0 <= t < 2.0 else 1.0)}
+        )
         assert not fmu.errors()
     return r
 
@@ -43,7 +44,7 @@ def test_steady_drilling_under_imposed_feed_has_the_closed_form_depth_of_cut_and
     omega = rpm * RPM
     d, W, T = steady(omega, FEED, **LAW)
     r = perturbed_steady_run(rpm)
-    assert np.ptp(window(r, "bit_speed", 1.0, 10.0)) > 1e-3 * omega   # the nudge was felt
+    assert np.ptp(window(r, "bit_speed", 1.0, 10.0)) > 1e-3 * omega  # the nudge was felt
     for name, value in (("rop", FEED), ("depth_of_cut", d), ("wob", W), ("tob", T), ("bit_speed", omega)):
         np.testing.assert_allclose(window(r, name, 50.0, 60.0), value, rtol=2e-4, err_msg=name)
 
@@ -74,8 +75,10 @@ def test_operating_points_oscillate_where_linear_stability_says_and_only_there()
         r = perturbed_steady_run(rpm)
         nudge = 1e-3 * rpm * RPM
         late = np.ptp(window(r, "bit_speed", 40.0, 60.0))
-        print(f"{rpm} RPM: linearly {'unstable' if unstable else 'stable'}, bit speed range 40-60 s "
-              f"{late / nudge:.3g} x the nudge, stuck {window(r, 'stuck', 40.0, 60.0).mean():.3f}")
+        print(
+            f"{rpm} RPM: linearly {'unstable' if unstable else 'stable'}, bit speed range 40-60 s "
+            f"{late / nudge:.3g} x the nudge, stuck {window(r, 'stuck', 40.0, 60.0).mean():.3f}"
+        )
         assert unstable == (rpm < 105.0)
         if unstable:
             assert late > 100 * nudge
@@ -91,8 +94,7 @@ def test_bit_at_rest_on_bottom_indents_until_the_cutting_force_carries_the_load(
     presses into its own groove) plus the wear-flat contact carries W0 - a static
     balance of the law with no rotation, no bounce and no sticking torque lost."""
     W0 = 20e3
-    params = dict(RGD_CASE, drive_speed=0.0, axial_stiffness=0.0, axial_damping=2e5, wob_setpoint=W0,
-                  hook_speed=0.0)
+    params = dict(RGD_CASE, drive_speed=0.0, axial_stiffness=0.0, axial_damping=2e5, wob_setpoint=W0, hook_speed=0.0)
     with Drillstring(**params) as fmu:
         r = fmu.run(20.0, h=1e-2, outputs=OUTS + ["bit_depth"])
     full = LAW["sigma"] * LAW["a"] * LAW["wear"]

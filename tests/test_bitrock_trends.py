@@ -27,8 +27,12 @@ def measure(**kw):
     ends = np.flatnonzero(~st[1:] & st[:-1]) + 1
     durations = [(ends[ends > a][0] - a) * H for a in starts if (ends > a).any()]
     u = r["bit_depth"] - p["hook_speed"] * r["time"]
-    return {"stuck": float(st.mean()), "stick_duration": float(np.mean(durations)) if durations else 0.0,
-            "bounce": float(r["bit_bounce"][late].mean()), "amplitude": float(np.ptp(u[late]) / 2)}
+    return {
+        "stuck": float(st.mean()),
+        "stick_duration": float(np.mean(durations)) if durations else 0.0,
+        "bounce": float(r["bit_bounce"][late].mean()),
+        "amplitude": float(np.ptp(u[late]) / 2),
+    }
 
 
 def test_raising_drive_speed_shortens_sticking_and_finally_removes_it():
@@ -76,8 +80,10 @@ def test_higher_nominal_wob_lengthens_sticking_and_raises_the_escape_speed():
     d_light = measure(drive_speed=4.0, wob_setpoint=light)["stick_duration"]
     d_heavy = measure(drive_speed=4.0, wob_setpoint=heavy)["stick_duration"]
     e_light, e_heavy = escape_speed(light), escape_speed(heavy)
-    print(f"stick duration at 4 rad/s: {d_light:.2f} s (50 kN), {d_heavy:.2f} s (150 kN); "
-          f"escape speed {e_light:.1f} rad/s (50 kN), {e_heavy:.1f} rad/s (150 kN)")
+    print(
+        f"stick duration at 4 rad/s: {d_light:.2f} s (50 kN), {d_heavy:.2f} s (150 kN); "
+        f"escape speed {e_light:.1f} rad/s (50 kN), {e_heavy:.1f} rad/s (150 kN)"
+    )
     assert d_heavy > 1.5 * d_light > 0
     assert e_heavy > e_light + 4.0
 

@@ -30,8 +30,9 @@ pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")  # fmpy im
 @pytest.fixture(scope="module")
 def package(tmp_path_factory):
     out = tmp_path_factory.mktemp("crosscheck")
-    done = subprocess.run([sys.executable, ROOT / "build" / "crosscheck" / "crosscheck.py", FMU_PATH, out],
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, ROOT / "build" / "crosscheck" / "crosscheck.py", FMU_PATH, out], capture_output=True, text=True
+    )
     assert done.returncode == 0, done.stdout + done.stderr
     folders = {p.name: p for p in (out / "fmus" / "2.0" / "cs" / "linux64").glob("*/*/*") if p.is_dir()}
     return folders
@@ -76,8 +77,15 @@ def test_package_passes_fmpys_checks_of_an_exported_cross_check_fmu(package, cas
 
 def importer_run(fmu, case, inputs):
     """What a cross-check importer does: no parameters, the _in.csv inputs, the _ref.opt options."""
-    return simulate_fmu(str(fmu), start_time=0.0, stop_time=case["stop_time"], step_size=case["step_size"],
-                        output_interval=case["output_interval"], input=inputs, output=case["outputs"])
+    return simulate_fmu(
+        str(fmu),
+        start_time=0.0,
+        stop_time=case["stop_time"],
+        step_size=case["step_size"],
+        output_interval=case["output_interval"],
+        input=inputs,
+        output=case["outputs"],
+    )
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c["model"] for c in CASES])
@@ -110,10 +118,11 @@ def test_step_by_step_session_of_the_package_passes_the_result_validation(packag
     with Drillstring(path=folder / f"{m}.fmu") as ds:
         r = ds.run(opt["StopTime"], h=opt["StepSize"], outputs=["bit_speed", "surface_torque", "stuck"], inputs=held)
     every = slice(None, None, 10)  # the reference samples every 10 ms
-    result = np.rec.fromarrays([r["time"][every], r["bit_speed"][every], r["surface_torque"][every],
-                                r["stuck"][every].astype(float)], names="time,bit_speed,surface_torque,stuck")
-    assert validate_result(result, ref[["time", "bit_speed", "surface_torque", "stuck"]], 0.0,
-                           opt["StopTime"]) is None
+    result = np.rec.fromarrays(
+        [r["time"][every], r["bit_speed"][every], r["surface_torque"][every], r["stuck"][every].astype(float)],
+        names="time,bit_speed,surface_torque,stuck",
+    )
+    assert validate_result(result, ref[["time", "bit_speed", "surface_torque", "stuck"]], 0.0, opt["StopTime"]) is None
 
 
 def test_dlpm_reference_result_agrees_with_the_independent_numpy_dlpm(package):
@@ -129,10 +138,17 @@ def test_dlpm_reference_result_agrees_with_the_independent_numpy_dlpm(package):
             t = np.asarray(t, dtype=float)
             k = np.searchsorted(inputs["time"], t + 1e-12, side="right") - 1
             return inputs[name][np.clip(k, 0, len(inputs) - 1)]
+
         return value
 
-    numpy_run = simulate_dlpm({}, opt["StopTime"], dt=1e-4, drive_speed=series("drive_speed"),
-                              wob=series("wob_setpoint"), output_interval=case["output_interval"])
+    numpy_run = simulate_dlpm(
+        {},
+        opt["StopTime"],
+        dt=1e-4,
+        drive_speed=series("drive_speed"),
+        wob=series("wob_setpoint"),
+        output_interval=case["output_interval"],
+    )
     names = [n for n in ref.dtype.names if n in numpy_run]
     result = np.rec.fromarrays([np.asarray(numpy_run[n], dtype=float) for n in names], names=",".join(names))
     assert len(names) == len(ref.dtype.names)

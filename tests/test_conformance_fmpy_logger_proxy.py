@@ -31,8 +31,9 @@ print("survived")
 
 
 def run(mode="guard"):
-    return subprocess.run([sys.executable, "-c", SCRIPT, str(FMU_PATH), mode], capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-c", SCRIPT, str(FMU_PATH), mode], capture_output=True, text=True, timeout=120
+    )
 
 
 def test_the_guard_keeps_a_later_logging_fmu_from_crashing_the_process():

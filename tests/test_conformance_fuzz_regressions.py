@@ -13,12 +13,15 @@ import pytest
 from fmu_session import Drillstring, expect_error
 
 
-@pytest.mark.parametrize("start", [
-    {"pipe_length": 1e308},
-    {"pipe_length": 1e7},
-    {"pipe_length": 2e4, "wave_sample_time": 1e-6},
-    {"collar_length": 1e300},
-])
+@pytest.mark.parametrize(
+    "start",
+    [
+        {"pipe_length": 1e308},
+        {"pipe_length": 1e7},
+        {"pipe_length": 2e4, "wave_sample_time": 1e-6},
+        {"collar_length": 1e300},
+    ],
+)
 def test_configuration_needing_an_absurd_wave_history_is_an_error_not_a_crash(start):
     fmu = Drillstring(initialize=False, **start)
     try:
@@ -45,6 +48,7 @@ def test_a_long_string_within_the_limit_still_runs():
 #    resolves only 2 ms, finer model grids (wave samples every 1 ms) stop advancing and
 #    fmi2DoStep looped for ever (libFuzzer's timeout).  The FMU's clock is now kept
 #    within +-1e9 s (0.12 us resolution).
+
 
 @pytest.mark.parametrize("start", [1e13, -1e13, 1.5e9])
 def test_start_time_beyond_the_clock_range_is_refused(start):

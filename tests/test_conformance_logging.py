@@ -21,9 +21,11 @@ from fmu_session import FMU_PATH, Drillstring, expect_error, unzipped_fmu
 
 CATEGORIES = ["logStatusError", "logStatusWarning", "logEvents", "logSolver", "logCalls"]
 EVENT = re.compile(r"^t = (\S+) s: bit (stick|slip) -> (stick|slip forward|slip backward) ")
-STATISTICS = re.compile(r"CVODE statistics \(dlpm, (\d) states\): (\d+) steps, (\d+) right-hand-side evaluations, "
-                        r"(\d+) error test failures, (\d+) nonlinear iterations, (\d+) root-function evaluations, "
-                        r"(\d+) restarts")
+STATISTICS = re.compile(
+    r"CVODE statistics \(dlpm, (\d) states\): (\d+) steps, (\d+) right-hand-side evaluations, "
+    r"(\d+) error test failures, (\d+) nonlinear iterations, (\d+) root-function evaluations, "
+    r"(\d+) restarts"
+)
 
 
 def categories(ds):
@@ -104,8 +106,10 @@ def test_calls_are_logged_only_when_asked_for():
         ds.step(1e-3)
         calls = [m for s, c, m in ds.messages if c == "logCalls"]
     assert "fmi2SetReal: drive_speed = 4.5" in calls
-    assert any(m.startswith("fmi2DoStep(currentCommunicationPoint = 0.002") and "communicationStepSize = 0.001" in m
-               for m in calls), calls
+    assert any(
+        m.startswith("fmi2DoStep(currentCommunicationPoint = 0.002") and "communicationStepSize = 0.001" in m
+        for m in calls
+    ), calls
 
 
 def test_instantiate_with_logging_off_logs_nothing_but_errors():
@@ -120,6 +124,7 @@ def test_instantiate_with_logging_off_logs_nothing_but_errors():
 
 def test_set_debug_logging_follows_the_standard():
     with Drillstring() as ds:
+
         def logged_after(action):
             before = len(ds.messages)
             action()
@@ -164,8 +169,9 @@ def test_errors_and_warnings_reach_the_logger_with_status_and_category_whatever_
     callbacks = fmi2CallbackFunctions()
     callbacks.logger = fmi2CallbackLoggerTYPE(lambda e, n, s, c, m: received.append((s, c.decode(), m.decode())))
     slave.dll.fmi2Instantiate.restype = ctypes.c_void_p
-    component = slave.dll.fmi2Instantiate(b"w", 1, md.guid.encode(), b"http://example.org/a%20b",
-                                          ctypes.byref(callbacks), 0, 0)
+    component = slave.dll.fmi2Instantiate(
+        b"w", 1, md.guid.encode(), b"http://example.org/a%20b", ctypes.byref(callbacks), 0, 0
+    )
     assert component
     slave.dll.fmi2FreeInstance(ctypes.c_void_p(component))
     assert len(received) == 1
@@ -184,8 +190,9 @@ def test_instance_name_and_component_environment_reach_the_logger_unchanged():
     def logger(env, name, status, category, message):
         received.append((env, name.decode(), category.decode(), message.decode()))
 
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="Drillstring",
-                      instanceName="rig 7 / string A")
+    slave = FMU2Slave(
+        guid=md.guid, unzipDirectory=unzipped, modelIdentifier="Drillstring", instanceName="rig 7 / string A"
+    )
     callbacks = fmi2CallbackFunctions()
     callbacks.logger = fmi2CallbackLoggerTYPE(logger)
     callbacks.componentEnvironment = environment

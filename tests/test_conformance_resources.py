@@ -32,24 +32,34 @@ def instantiate(uri):
     return path[0], received
 
 
-@pytest.mark.parametrize("uri, path", [
-    (b"file:/tmp/drill%20string/resources", "/tmp/drill string/resources"),
-    (b"file:///tmp/drill%20string/resources", "/tmp/drill string/resources"),
-    (b"file:///tmp/drill%20string/resources/", "/tmp/drill string/resources"),
-    (b"file://localhost/tmp/x/resources", "/tmp/x/resources"),
-    (b"FILE:///tmp/%C3%BCber%2Bmud", "/tmp/\u00fcber+mud"),
-    (b"file:///tmp/no-encoding_needed.~x", "/tmp/no-encoding_needed.~x"),
-])
+@pytest.mark.parametrize(
+    "uri, path",
+    [
+        (b"file:/tmp/drill%20string/resources", "/tmp/drill string/resources"),
+        (b"file:///tmp/drill%20string/resources", "/tmp/drill string/resources"),
+        (b"file:///tmp/drill%20string/resources/", "/tmp/drill string/resources"),
+        (b"file://localhost/tmp/x/resources", "/tmp/x/resources"),
+        (b"FILE:///tmp/%C3%BCber%2Bmud", "/tmp/\u00fcber+mud"),
+        (b"file:///tmp/no-encoding_needed.~x", "/tmp/no-encoding_needed.~x"),
+    ],
+)
 def test_file_uris_are_decoded_to_the_local_path(uri, path):
     decoded, messages = instantiate(uri)
     assert decoded == path
     assert not [m for s, c, m in messages if s != 0]
 
 
-@pytest.mark.parametrize("uri", [
-    b"http://example.org/resources", b"file://otherhost/tmp/resources", b"file:relative/path",
-    b"file:///tmp/bad%2", b"file:///tmp/bad%zz", b"file:///tmp/nul%00byte",
-])
+@pytest.mark.parametrize(
+    "uri",
+    [
+        b"http://example.org/resources",
+        b"file://otherhost/tmp/resources",
+        b"file:relative/path",
+        b"file:///tmp/bad%2",
+        b"file:///tmp/bad%zz",
+        b"file:///tmp/nul%00byte",
+    ],
+)
 def test_other_uris_are_kept_as_no_path_with_a_warning(uri):
     decoded, messages = instantiate(uri)
     assert decoded == "(none)"
@@ -72,9 +82,11 @@ def test_fmpy_resource_uri_of_the_unzipped_fmu_decodes_to_its_directory():
 
 # ---- resources/start_values.csv: packages of one binary with other defaults ----
 
+
 def package_with(tmp_path, text):
     """An unzipped copy of the FMU with resources/start_values.csv = text."""
     import shutil
+
     _, unzipped = unzipped_fmu()
     copy = tmp_path / "fmu"
     shutil.copytree(unzipped, copy)
@@ -115,13 +127,16 @@ def test_start_values_from_resources_are_the_defaults_also_after_reset(tmp_path)
     assert any("start value pipe_length = 1500 from" in m for s, c, m in received)
 
 
-@pytest.mark.parametrize("text, line", [
-    ("name,value\nno_such_variable,1\n", 2),
-    ("pipe_length,1500\nbit_speed,3\n", 2),   # an output has no start value to set
-    ("pipe_length\n", 1),
-    ("pipe_length,15x0\n", 1),
-    ("pipe_length,nan\n", 1),
-])
+@pytest.mark.parametrize(
+    "text, line",
+    [
+        ("name,value\nno_such_variable,1\n", 2),
+        ("pipe_length,1500\nbit_speed,3\n", 2),  # an output has no start value to set
+        ("pipe_length\n", 1),
+        ("pipe_length,15x0\n", 1),
+        ("pipe_length,nan\n", 1),
+    ],
+)
 def test_a_bad_start_values_file_refuses_instantiation_naming_the_line(tmp_path, text, line):
     directory = package_with(tmp_path, text)
     slave, callbacks, received = instantiate_dir(directory)

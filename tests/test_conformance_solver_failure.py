@@ -85,8 +85,9 @@ def test_fmpy_simulate_fmu_stops_with_the_error_instead_of_looping(start, flag):
     fmi2Terminated; with fmi2Error it raises.  Run in a child process with a
     timeout, so an endless loop fails the test instead of hanging the suite."""
     values = dict(start, friction_law={"tanh_rational": 2, "none": 0}[start["friction_law"]])  # enumeration values
-    done = subprocess.run([sys.executable, "-c", SIMULATE, str(FMU_PATH), json.dumps(values)], capture_output=True,
-                          text=True, timeout=120)
+    done = subprocess.run(
+        [sys.executable, "-c", SIMULATE, str(FMU_PATH), json.dumps(values)], capture_output=True, text=True, timeout=120
+    )
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout)
     assert result["outcome"] == "fmi2DoStep 3"

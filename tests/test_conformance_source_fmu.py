@@ -24,7 +24,7 @@ OUR_FOLDERS = ("fmu-src/", "generated/")
 
 def source_names():
     names = zipfile.ZipFile(FMU_PATH).namelist()
-    return [n[len("sources/"):] for n in names if n.startswith("sources/") and not n.endswith("/")]
+    return [n[len("sources/") :] for n in names if n.startswith("sources/") and not n.endswith("/")]
 
 
 def test_sources_hold_the_c_files_and_only_project_headers():
@@ -32,13 +32,22 @@ def test_sources_hold_the_c_files_and_only_project_headers():
     assert {"buildDescription.xml", "CMakeLists.txt"} <= set(names)
     code = [n for n in names if n.endswith((".c", ".h"))]
     assert all(n.startswith(OUR_FOLDERS) for n in code), code
-    for required in ("fmu-src/fmi2/entry_points.c", "fmu-src/fmi2/instance.c", "fmu-src/fmi2/start_values.c",
-                     "fmu-src/fmi2/fmu_state.c", "fmu-src/fmi2/instance.h", "fmu-src/fmi2/internal.h",
-                     "fmu-src/solver/cvode.c",
-                     "fmu-src/drillstring/models/dlpm.c", "fmu-src/drillstring/registry.c",
-                     "fmu-src/drillstring/laws/karnopp_stribeck.c", "fmu-src/drillstring/bit/bit_end.c",
-                     "fmu-src/solver/integrator.c",
-                     "generated/variables.c", "generated/variables.h"):
+    for required in (
+        "fmu-src/fmi2/entry_points.c",
+        "fmu-src/fmi2/instance.c",
+        "fmu-src/fmi2/start_values.c",
+        "fmu-src/fmi2/fmu_state.c",
+        "fmu-src/fmi2/instance.h",
+        "fmu-src/fmi2/internal.h",
+        "fmu-src/solver/cvode.c",
+        "fmu-src/drillstring/models/dlpm.c",
+        "fmu-src/drillstring/registry.c",
+        "fmu-src/drillstring/laws/karnopp_stribeck.c",
+        "fmu-src/drillstring/bit/bit_end.c",
+        "fmu-src/solver/integrator.c",
+        "generated/variables.c",
+        "generated/variables.h",
+    ):
         assert required in names, required
     # no FMI, SUNDIALS or other third-party header is shipped
     headers = [n for n in code if n.endswith(".h")]
@@ -56,12 +65,12 @@ def test_build_description_validates_and_lists_every_c_file():
 
 def run_case(path):
     """A stick-slip case with inputs that change every step (speed, WOB)."""
+
     def inputs(t):
         return {"drive_speed": 6.0 + 0.5 * np.sin(0.7 * t), "wob_setpoint": 97347.0 * (1 + 0.05 * np.sin(1.3 * t))}
 
     with Drillstring(path=path) as ds:
-        return ds.run(15.0, h=1e-3, outputs=["bit_speed", "surface_torque", "tob", "twist", "stuck"],
-                      inputs=inputs)
+        return ds.run(15.0, h=1e-3, outputs=["bit_speed", "surface_torque", "tob", "twist", "stuck"], inputs=inputs)
 
 
 def test_binary_rebuilt_from_the_fmus_own_sources_gives_identical_results(tmp_path):
@@ -72,8 +81,11 @@ def test_binary_rebuilt_from_the_fmus_own_sources_gives_identical_results(tmp_pa
     shipped_bytes = shipped.read_bytes()
     shipped.unlink()
     build = tmp_path / "build"
-    configure = subprocess.run(["cmake", "-S", unzipped / "sources", "-B", build, f"-DFMI_HEADERS={FMI_HEADERS}"],
-                               capture_output=True, text=True)
+    configure = subprocess.run(
+        ["cmake", "-S", unzipped / "sources", "-B", build, f"-DFMI_HEADERS={FMI_HEADERS}"],
+        capture_output=True,
+        text=True,
+    )
     assert configure.returncode == 0, configure.stdout + configure.stderr
     compiled = subprocess.run(["cmake", "--build", build, "-j2"], capture_output=True, text=True)
     assert compiled.returncode == 0, compiled.stdout + compiled.stderr

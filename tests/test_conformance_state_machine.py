@@ -158,7 +158,8 @@ def calls(ds):
         "fmi2SetFMUstate": set_state,
         "fmi2FreeFMUstate": free_state,
         "fmi2SerializedFMUstateSize": lambda: with_state(
-            lambda s: f.fmi2SerializedFMUstateSize(c, s, byref(c_size_t()))),
+            lambda s: f.fmi2SerializedFMUstateSize(c, s, byref(c_size_t()))
+        ),
         "fmi2SerializeFMUstate": lambda: with_state(serialize),
         "fmi2DeSerializeFMUstate": lambda: with_state(deserialize),
         "fmi2GetDirectionalDerivative": lambda: f.fmi2GetDirectionalDerivative(c, vr_out, 1, vr_real, 1, reals, reals),
@@ -289,6 +290,7 @@ def test_terminate_is_refused_in_error_state_but_reset_recovers():
 
 
 # ---- set/get per variable: causality x variability x state (footnotes of the table) ----
+
 
 def settable(v, state):
     """FMI 2.0.4 table 4.2.4 footnotes: Instantiated - variability != constant and

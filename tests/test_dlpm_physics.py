@@ -46,8 +46,10 @@ def closed_form_frequencies(n=5):
     """Roots of Z cos(kL) = w J_b sin(kL), k = w sqrt(rho/G): pipe clamped at the
     top with the BHA inertia on the free bottom end."""
     from scipy.optimize import brentq
+
     def f(w):
         return Z * math.cos(w * TAU) - w * J_BHA * math.sin(w * TAU)
+
     roots, grid = [], np.linspace(1e-6, 60, 60001)
     vals = [f(w) for w in grid]
     for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:]):
@@ -120,8 +122,10 @@ def test_torque_mode_steady_state_holds_when_drive_torque_matches():
 
 def energy_terms(r, h):
     """Trapezoidal work integrals from the recorded outputs [J]."""
+
     def trap(y):
         return float(np.sum(0.5 * (y[1:] + y[:-1])) * h)
+
     drive = trap(r["surface_torque"] * r["surface_speed"])
     bit = trap(r["tob"] * r["bit_speed"])
     damping = trap(C_BHA * r["bit_speed"] ** 2)
@@ -156,9 +160,11 @@ def test_stick_slip_at_60_rpm_and_none_at_200_rpm():
     assert 2.0 < low["bit_speed"][late].max() / (60 * RPM) < 3.5
     assert stuck_fraction(high, 60) == 0.0
     assert high["bit_speed"][high["time"] > 60].min() > 0.5 * 200 * RPM
+
     # what is left of the start-up transient decays (BHA damping; the top reflects)
     def ptp(a, b):
         return np.ptp(high["bit_speed"][(high["time"] > a) & (high["time"] < b)])
+
     assert ptp(100, 120) < 0.7 * ptp(40, 60)
 
 

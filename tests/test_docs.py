@@ -14,7 +14,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 DOCS = REPO / "docs"
-INTERFACE_PAGE = DOCS / ("interface" ".md")  # spelled so that the check below does not find this file
+INTERFACE_PAGE = DOCS / "".join(["interface", ".md"])  # spelled so that the check below does not find this file
 
 
 def load_generate():
@@ -32,8 +32,9 @@ import interface_doc  # noqa: E402  (beside generate.py)
 def test_interface_page_is_what_the_generator_writes():
     expected = generate.docs_page()
     actual = INTERFACE_PAGE.read_text()
-    assert actual == expected, ("docs/interface.md is stale: run "
-                                "`python3 modelDescription/generate.py --docs docs/interface.md` (make docs)")
+    assert actual == expected, (
+        "docs/interface.md is stale: run `python3 modelDescription/generate.py --docs docs/interface.md` (make docs)"
+    )
 
 
 def test_interface_page_lists_every_variable_of_both_fmus():
@@ -62,20 +63,26 @@ def test_used_by_column_does_not_reach_the_fmu(name, tmp_path):
     """Other used_by values, or no used_by column at all: the same XML, C table and GUID."""
     folder = generate.FMUS[name][0]
     reference = generate.generated(name)
-    other = copy_tables(folder, tmp_path / "other",
-                        lambda line, header: line if header else drop_last_field(line).rstrip("\n") + ",all\n")
+    other = copy_tables(
+        folder,
+        tmp_path / "other",
+        lambda line, header: line if header else drop_last_field(line).rstrip("\n") + ",all\n",
+    )
     without = copy_tables(folder, tmp_path / "without", lambda line, header: drop_last_field(line))
     assert generate.generated(name, other) == reference
     assert generate.generated(name, without) == reference
 
 
-@pytest.mark.parametrize("bad, message", [
-    ("", "empty"),
-    ("dlpm when bit_rock_law=rgdx", "rgdx is not one of"),
-    ("dlmp", "'all' or models"),
-    ("fe when no_such_variable=1", "no variable no_such_variable"),
-    ("fe when pipe_length=long", "enumeration or Boolean"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ("", "empty"),
+        ("dlpm when bit_rock_law=rgdx", "rgdx is not one of"),
+        ("dlmp", "'all' or models"),
+        ("fe when no_such_variable=1", "no variable no_such_variable"),
+        ("fe when pipe_length=long", "enumeration or Boolean"),
+    ],
+)
 def test_used_by_is_checked_against_the_tables(bad, message, tmp_path):
     folder = generate.FMUS["Drillstring"][0]
     first = {"done": False}

@@ -12,11 +12,26 @@ import fe_reference as ref
 from fmu_session import Drillstring
 
 RPM = 2 * math.pi / 60
-STRING_A = {"model": "fe", "pipe_length": 1000.0, "pipe_id": 0.095, "collar_length": 200.0,
-            "bha_inertia": 0.0, "bha_damping": 0.0, "wob_setpoint": 1e5}
+STRING_A = {
+    "model": "fe",
+    "pipe_length": 1000.0,
+    "pipe_id": 0.095,
+    "collar_length": 200.0,
+    "bha_inertia": 0.0,
+    "bha_damping": 0.0,
+    "wob_setpoint": 1e5,
+}
 # thesis Table 5-10: W0 100 kN, kf 25,000 kN/m, x0 1 mm, k 0.04, alpha1 2, alpha2 1
-THESIS_LAW = dict(STRING_A, friction_law="tanh_rational", formation_stiffness=25e6, depth_of_cut_amplitude=1e-3,
-                  tob_coefficient=0.04, alpha1=2.0, alpha2=1.0, initial_state="steady")
+THESIS_LAW = dict(
+    STRING_A,
+    friction_law="tanh_rational",
+    formation_stiffness=25e6,
+    depth_of_cut_amplitude=1e-3,
+    tob_coefficient=0.04,
+    alpha1=2.0,
+    alpha2=1.0,
+    initial_state="steady",
+)
 OUTPUTS = ["bit_speed", "stuck", "tob", "surface_speed", "surface_torque"]
 
 
@@ -53,10 +68,15 @@ def indices(r, omega, after=20.0, cutoff=None):
     spec = np.abs(np.fft.rfft(y, 8 * len(y)))
     freq = np.fft.rfftfreq(8 * len(y), t[1] - t[0])
     band = (freq > 0.1) & (freq < 1.0)
-    return {"period": 1 / freq[band][np.argmax(spec[band])], "stuck": float(np.mean(r["stuck"][m])),
-            "onset_period": onset_period(t, r["stuck"][m], w, 0.5 * omega),
-            "peak": w.max() / omega, "min": w.min(), "severity": (w.max() - w.min()) / (2 * w.mean()),
-            "tob": float(np.mean(r["tob"][m]))}
+    return {
+        "period": 1 / freq[band][np.argmax(spec[band])],
+        "stuck": float(np.mean(r["stuck"][m])),
+        "onset_period": onset_period(t, r["stuck"][m], w, 0.5 * omega),
+        "peak": w.max() / omega,
+        "min": w.min(),
+        "severity": (w.max() - w.min()) / (2 * w.mean()),
+        "tob": float(np.mean(r["tob"][m])),
+    }
 
 
 @pytest.fixture(scope="module")
@@ -136,8 +156,14 @@ def test_lateral_deflection_excites_axial_and_torsion_only_through_the_coupling(
     lateral initial deflection gives a small axial response at the bit (thesis:
     of order 1e-5 to 1e-4 m) and a very small torsional one; without it the axial
     and torsional motion are exactly nil (the linear families are decoupled)."""
-    with Drillstring(friction_law="none", fe_coupling=coupling, lateral_initial_force=200.0,
-                     drive_speed=100 * RPM, initial_state="steady", **STRING_A) as fmu:
+    with Drillstring(
+        friction_law="none",
+        fe_coupling=coupling,
+        lateral_initial_force=200.0,
+        drive_speed=100 * RPM,
+        initial_state="steady",
+        **STRING_A,
+    ) as fmu:
         lateral = fmu.get("lateral_max")
         r = fmu.run(10.0, h=1e-2, outputs=["bit_speed", "bit_depth", "lateral_max"])
     axial = np.abs(r["bit_depth"]).max()
@@ -158,8 +184,14 @@ def test_coupled_string_conserves_energy():
     with the tolerance (integration error, not modelling error)."""
     drift = []
     for tol in (1e-6, 1e-8):
-        with Drillstring(friction_law="none", fe_coupling=True, lateral_initial_force=200.0, drive_speed=0.0,
-                         rel_tolerance=tol, **STRING_A) as fmu:
+        with Drillstring(
+            friction_law="none",
+            fe_coupling=True,
+            lateral_initial_force=200.0,
+            drive_speed=0.0,
+            rel_tolerance=tol,
+            **STRING_A,
+        ) as fmu:
             e0 = fmu.get("string_energy")
             fmu.run(10.0, h=1e-2, outputs=["bit_depth"])
             drift.append(abs(fmu.get("string_energy") / e0 - 1))
@@ -196,8 +228,13 @@ def test_torque_mode_free_string_reaches_the_damper_balance():
     drive inertia, no bit friction, turns the whole string at T / (C_drive + C_bha)
     (static balance of the two dampers); means over the last 100 s."""
     torque = 5000.0
-    with Drillstring(drive_mode="torque", friction_law="none", drive_torque=torque, drive_speed=0.0,
-                     **dict(STRING_A, bha_damping=50.0)) as fmu:
+    with Drillstring(
+        drive_mode="torque",
+        friction_law="none",
+        drive_torque=torque,
+        drive_speed=0.0,
+        **dict(STRING_A, bha_damping=50.0),
+    ) as fmu:
         r = fmu.run(300.0, h=1e-2, outputs=["bit_speed", "surface_speed", "surface_torque"])
     late = r["time"] > 200
     w_inf = torque / (425.0 + 50.0)

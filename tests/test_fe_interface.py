@@ -10,14 +10,27 @@ import pytest
 from fmu_session import Drillstring, expect_error
 
 RPM = 2 * math.pi / 60
-STRING_A = {"model": "fe", "pipe_length": 1000.0, "pipe_id": 0.095, "collar_length": 200.0,
-            "bha_inertia": 0.0, "bha_damping": 0.0, "wob_setpoint": 1e5}
+STRING_A = {
+    "model": "fe",
+    "pipe_length": 1000.0,
+    "pipe_id": 0.095,
+    "collar_length": 200.0,
+    "bha_inertia": 0.0,
+    "bha_damping": 0.0,
+    "wob_setpoint": 1e5,
+}
 CONFIGS = {
     "full, thesis law": dict(STRING_A, friction_law="tanh_rational", initial_state="steady"),
-    "reduced, lateral, coupled": dict(STRING_A, friction_law="tanh_rational", fe_modes=6,
-                                      lateral_initial_force=100.0, initial_state="steady"),
-    "full, torque mode, karnopp": {"model": "fe", "drive_mode": "torque", "drive_torque": 11000.0,
-                                   "friction_law": "karnopp_stribeck", "collar_length": 200.0},
+    "reduced, lateral, coupled": dict(
+        STRING_A, friction_law="tanh_rational", fe_modes=6, lateral_initial_force=100.0, initial_state="steady"
+    ),
+    "full, torque mode, karnopp": {
+        "model": "fe",
+        "drive_mode": "torque",
+        "drive_torque": 11000.0,
+        "friction_law": "karnopp_stribeck",
+        "collar_length": 200.0,
+    },
 }
 
 
@@ -49,27 +62,39 @@ def test_buckling_string_without_lateral_excitation_runs_with_a_warning():
     assert any("would buckle laterally" in m for m in warnings)
 
 
-@pytest.mark.parametrize("params, needle", [
-    (dict(STRING_A, fe_modes=25), "fe_modes = 25: must be at most the number of elements (24)"),
-    (dict(STRING_A, stabilizer_2_height=1300.0),
-     "stabilizer_2_height = 1300 m: must be below the string length 1200 m"),
-    (dict(STRING_A, fe_collar_elements=0), "fe_collar_elements = 0: must be >= 1 when collar_length = 200 m > 0"),
-    (dict(STRING_A, pipe_id=0.13), "pipe_id = 0.13 m: must be smaller than pipe_od = 0.127 m"),
-    (dict(STRING_A, drive_mode="torque", drive_inertia=0.0), "drive_inertia = 0 kg.m2: must be > 0 in torque mode"),
-])
+@pytest.mark.parametrize(
+    "params, needle",
+    [
+        (dict(STRING_A, fe_modes=25), "fe_modes = 25: must be at most the number of elements (24)"),
+        (
+            dict(STRING_A, stabilizer_2_height=1300.0),
+            "stabilizer_2_height = 1300 m: must be below the string length 1200 m",
+        ),
+        (dict(STRING_A, fe_collar_elements=0), "fe_collar_elements = 0: must be >= 1 when collar_length = 200 m > 0"),
+        (dict(STRING_A, pipe_id=0.13), "pipe_id = 0.13 m: must be smaller than pipe_od = 0.127 m"),
+        (dict(STRING_A, drive_mode="torque", drive_inertia=0.0), "drive_inertia = 0 kg.m2: must be > 0 in torque mode"),
+    ],
+)
 def test_bad_fe_parameter_is_rejected_by_name(params, needle):
     assert any(needle in m for m in rejected(**params))
 
 
 def varying_inputs(t):
     """A controller-like input: table speed and WOB change every step."""
-    return {"drive_speed": (100 + 10 * math.sin(0.7 * t)) * RPM, "wob_setpoint": 1e5 * (1 + 0.05 * math.sin(1.3 * t)),
-            "drive_torque": 11000.0 + 500 * math.sin(0.9 * t)}
+    return {
+        "drive_speed": (100 + 10 * math.sin(0.7 * t)) * RPM,
+        "wob_setpoint": 1e5 * (1 + 0.05 * math.sin(1.3 * t)),
+        "drive_torque": 11000.0 + 500 * math.sin(0.9 * t),
+    }
 
 
 def run(fmu, t_end):
-    return fmu.run(t_end, h=2e-3, outputs=["bit_speed", "surface_torque", "tob", "twist", "bit_depth", "stuck"],
-                   inputs=varying_inputs)
+    return fmu.run(
+        t_end,
+        h=2e-3,
+        outputs=["bit_speed", "surface_torque", "tob", "twist", "bit_depth", "stuck"],
+        inputs=varying_inputs,
+    )
 
 
 @pytest.mark.parametrize("config", CONFIGS)

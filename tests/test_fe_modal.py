@@ -14,13 +14,21 @@ from fmu_session import Drillstring
 RPM = 2 * math.pi / 60
 # reference string A (thesis Table 5-1) in the FMU's names; the bit carries only
 # the collar's own consistent mass (thesis: no lumped BHA)
-STRING_A = {"model": "fe", "pipe_length": 1000.0, "pipe_id": 0.095, "collar_length": 200.0,
-            "bha_inertia": 0.0, "bha_damping": 0.0, "wob_setpoint": 1e5}
+STRING_A = {
+    "model": "fe",
+    "pipe_length": 1000.0,
+    "pipe_id": 0.095,
+    "collar_length": 200.0,
+    "bha_inertia": 0.0,
+    "bha_damping": 0.0,
+    "wob_setpoint": 1e5,
+}
 COLLAR_WEIGHT = ref.STRING_A["density"] * ref.GRAVITY * ref.section(0.2286, 0.0762)[0] * 200.0
 # thesis configuration of Tables 5-2 and 5-9: neutral point at the pipe/collar joint
 # (static WOB = collar weight), lateral displacement locked along the collar
-THESIS_LATERAL = dict(STRING_A, wob_setpoint=COLLAR_WEIGHT, stabilizer_1_height=50.0,
-                      stabilizer_2_height=100.0, stabilizer_3_height=150.0)
+THESIS_LATERAL = dict(
+    STRING_A, wob_setpoint=COLLAR_WEIGHT, stabilizer_1_height=50.0, stabilizer_2_height=100.0, stabilizer_3_height=150.0
+)
 
 
 def frequencies(fmu, kind, n=5):
@@ -82,8 +90,9 @@ def test_torsional_frequencies_converge_from_above_as_the_mesh_is_refined():
     """Consistent-mass elements bound the exact frequencies from above (Rayleigh-
     Ritz) with an error falling as h^2: the exact ones are the DLPM's transmission-
     line roots (model = dlpm, same string, bit inertia 1e-6 kg.m2 ~ 0)."""
-    with Drillstring(model="dlpm", pipe_length=1000.0, pipe_id=0.095, collar_length=200.0,
-                     bha_inertia=1e-6, friction_law="none") as fmu:
+    with Drillstring(
+        model="dlpm", pipe_length=1000.0, pipe_id=0.095, collar_length=200.0, bha_inertia=1e-6, friction_law="none"
+    ) as fmu:
         exact = frequencies(fmu, "torsional", 3)
     errors = []
     for pipe, collar in ((10, 2), (20, 4), (40, 8)):
@@ -98,8 +107,9 @@ def test_fine_mesh_agrees_with_the_dlpm_line_model_within_half_a_percent():
     """DLPM line model of the same string (model = dlpm, collar as a line section,
     bha_inertia 1e-6 kg.m2, what the FE with bha_inertia = 0 has at the bit besides
     the collar): the first three torsional frequencies, FE with 60 + 12 elements."""
-    with Drillstring(model="dlpm", pipe_length=1000.0, pipe_id=0.095, collar_length=200.0,
-                     bha_inertia=1e-6, friction_law="none") as fmu:
+    with Drillstring(
+        model="dlpm", pipe_length=1000.0, pipe_id=0.095, collar_length=200.0, bha_inertia=1e-6, friction_law="none"
+    ) as fmu:
         line = frequencies(fmu, "torsional", 3)
     with Drillstring(friction_law="none", fe_pipe_elements=60, fe_collar_elements=12, **STRING_A) as fmu:
         fe = frequencies(fmu, "torsional", 3)
@@ -144,8 +154,35 @@ def test_static_lateral_deflection_matches_thesis_table_5_9_and_the_reference():
     reference's solve in the thesis configuration, within the table's 4-decimal
     rounding (2e-4 m).  The FMU's own static solve (lateral_max at t = 0, a stable
     configuration) agrees with the reference's to 1e-9."""
-    table = np.array([0, .0051, .0109, .0172, .0238, .0309, .0385, .0466, .0554, .0649, .0754, .0868, .0987,
-                      .0957, .0912, .0858, .0791, .0705, .0583, .0374, 0, 0, 0, 0, 0])
+    table = np.array(
+        [
+            0,
+            0.0051,
+            0.0109,
+            0.0172,
+            0.0238,
+            0.0309,
+            0.0385,
+            0.0466,
+            0.0554,
+            0.0649,
+            0.0754,
+            0.0868,
+            0.0987,
+            0.0957,
+            0.0912,
+            0.0858,
+            0.0791,
+            0.0705,
+            0.0583,
+            0.0374,
+            0,
+            0,
+            0,
+            0,
+            0,
+        ]
+    )
 
     def deflection(wob, stabilizers, force):
         m, k, g, fam, free = ref.assemble(ref.STRING_A, wob=wob, stabilizers=stabilizers)

@@ -128,6 +128,7 @@ def test_do_step_ends_exactly_on_the_communication_point_for_any_step():
 
 # ---- bad input: fmi2Error with a message naming variable and value, never a crash ----
 
+
 def init_error(**start):
     """Exit initialization with bad parameters; return the logged errors."""
     fmu = Drillstring(initialize=False, **start)

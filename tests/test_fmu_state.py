@@ -75,7 +75,7 @@ def test_corrupt_or_foreign_bytes_are_rejected():
     with Drillstring() as a:
         blob = bytes(a.fmu.serializeFMUstate(a.fmu.getFMUstate()))
         assert expect_error(a.fmu.deSerializeFMUstate, b"not a state at all")
-        foreign = blob[:16] + b"{00000000-0000-0000-0000-000000000000}" + blob[16 + 38:]
+        foreign = blob[:16] + b"{00000000-0000-0000-0000-000000000000}" + blob[16 + 38 :]
         assert expect_error(a.fmu.deSerializeFMUstate, foreign)
         truncated = a.fmu.deSerializeFMUstate(blob[: len(blob) // 2])
         assert expect_error(a.fmu.setFMUstate, truncated)

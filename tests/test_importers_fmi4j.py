@@ -18,8 +18,12 @@ def stepper_classpath():
     jar, classpath = TARGET / "fmi4j-stepper-1.0.jar", TARGET / "classpath.txt"
     sources = [PROJECT / "pom.xml", *PROJECT.rglob("*.java")]
     if not (jar.is_file() and classpath.is_file()) or max(p.stat().st_mtime for p in sources) > jar.stat().st_mtime:
-        built = subprocess.run(["mvn", "-q", "-B", "-f", PROJECT / "pom.xml", "package", "dependency:build-classpath"],
-                               capture_output=True, text=True, timeout=600)
+        built = subprocess.run(
+            ["mvn", "-q", "-B", "-f", PROJECT / "pom.xml", "package", "dependency:build-classpath"],
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
         assert built.returncode == 0, built.stdout + built.stderr
     return f"{jar}:{classpath.read_text().strip()}"
 
@@ -28,9 +32,23 @@ def test_fmi4j_run_equals_fmpy_bit_for_bit():
     md, _ = unzipped_fmu()
     vr = {v.name: v.valueReference for v in md.modelVariables}
     waves = ",".join(f"{vr[n]}={v0!r}:{v1!r}:{p}" for n, (v0, v1, p) in WAVES.items())
-    done = subprocess.run(["java", "-cp", stepper_classpath(), "drillstring.StepFmu", FMU_PATH, str(STEPS), "0.001",
-                           ",".join(str(vr[n]) for n in REALS), ",".join(str(vr[n]) for n in BOOLS), waves],
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [
+            "java",
+            "-cp",
+            stepper_classpath(),
+            "drillstring.StepFmu",
+            FMU_PATH,
+            str(STEPS),
+            "0.001",
+            ",".join(str(vr[n]) for n in REALS),
+            ",".join(str(vr[n]) for n in BOOLS),
+            waves,
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     rows = [line.split(",") for line in done.stdout.split()]
     assert len(rows) == STEPS + 1

@@ -21,12 +21,15 @@ FMI_SIM = ROOT / "_build" / "fmi-sim" / "bin" / "fmi-sim"
 @pytest.mark.slow
 def test_fmi_sim_run_equals_fmpy_bit_for_bit(tmp_path):
     if not FMI_SIM.is_file():
-        built = subprocess.run(["make", "-s", "importers-slow"], cwd=ROOT, capture_output=True, text=True,
-                               timeout=3600)
+        built = subprocess.run(["make", "-s", "importers-slow"], cwd=ROOT, capture_output=True, text=True, timeout=3600)
         assert built.returncode == 0, built.stdout[-3000:] + built.stderr[-3000:]
     out = tmp_path / "fmi-sim.csv"
-    done = subprocess.run([FMI_SIM, "--model", FMU_PATH, "-o", out, "co-simulation", "--step", "0.001", "-n", "0",
-                           "-s", "0", "-f", "15"], capture_output=True, text=True, timeout=600)
+    done = subprocess.run(
+        [FMI_SIM, "--model", FMU_PATH, "-o", out, "co-simulation", "--step", "0.001", "-n", "0", "-s", "0", "-f", "15"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     rows = list(csv.DictReader(out.open()))
     with Drillstring() as ds:

@@ -22,13 +22,17 @@ REFUSED = {("fe", "formation_contact"), ("fe", "rgd")}
 OUTPUTS = ["bit_speed", "surface_torque", "tob", "wob", "bit_angle", "twist", "bit_depth", "depth_of_cut"]
 
 # a short FE string keeps the walk quick; the others use their defaults
-START = {"fe": dict(pipe_length=1000.0, collar_length=200.0, fe_pipe_elements=8, fe_collar_elements=2),
-         "dlpm": {}, "lumped": {}}
+START = {
+    "fe": dict(pipe_length=1000.0, collar_length=200.0, fe_pipe_elements=8, fe_collar_elements=2),
+    "dlpm": {},
+    "lumped": {},
+}
 
 
 def configuration(model, bit_rock_law, friction_law):
-    start = dict(START[model], model=model, bit_rock_law=bit_rock_law, friction_law=friction_law,
-                 drive_speed=60 * math.pi / 30)
+    start = dict(
+        START[model], model=model, bit_rock_law=bit_rock_law, friction_law=friction_law, drive_speed=60 * math.pi / 30
+    )
     if bit_rock_law == "rgd":
         start.update(bit_radius=0.108, wob_setpoint=0.0, hook_speed=30 / 3600)
     if bit_rock_law == "formation_contact":
@@ -36,14 +40,16 @@ def configuration(model, bit_rock_law, friction_law):
     return start
 
 
-@pytest.mark.parametrize("model,bit_rock_law,friction_law",
-                         list(itertools.product(MODELS, BIT_ROCK_LAWS, FRICTION_LAWS)))
+@pytest.mark.parametrize(
+    "model,bit_rock_law,friction_law", list(itertools.product(MODELS, BIT_ROCK_LAWS, FRICTION_LAWS))
+)
 def test_combination_runs_or_is_refused_by_name(model, bit_rock_law, friction_law):
     ds = Drillstring(initialize=False, **configuration(model, bit_rock_law, friction_law))
     try:
         ds.fmu.enterInitializationMode()
         if (model, bit_rock_law) in REFUSED:
             from fmu_session import expect_error
+
             assert expect_error(ds.fmu.exitInitializationMode)
             errors = " ".join(ds.errors())
             assert f"bit_rock_law = {bit_rock_law}" in errors and f"model = {model}" in errors, errors

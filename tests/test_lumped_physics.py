@@ -36,9 +36,11 @@ def test_navarro_lopez_torque_driven_stick_slip_matches_scipy_reference():
     late, late_ref = r["time"] > 80, ref["time"] > 80
     p_fmu = stick_periods(r["time"], r["stuck"])[-4:]
     p_ref = stick_periods(ref["time"], ref["stuck"])[-4:]
-    print(f"period {p_fmu.mean():.3f} s (reference {p_ref.mean():.3f} s), stuck {r['stuck'][late].mean():.4f} "
-          f"(reference {ref['stuck'][late_ref].mean():.4f}), peak {r['bit_speed'][late].max():.4f} rad/s "
-          f"(reference {ref['bit_speed'][late_ref].max():.4f})")
+    print(
+        f"period {p_fmu.mean():.3f} s (reference {p_ref.mean():.3f} s), stuck {r['stuck'][late].mean():.4f} "
+        f"(reference {ref['stuck'][late_ref].mean():.4f}), peak {r['bit_speed'][late].max():.4f} rad/s "
+        f"(reference {ref['bit_speed'][late_ref].max():.4f})"
+    )
     assert 5.0 < p_fmu.mean() < 12.0
     assert p_fmu.mean() == pytest.approx(p_ref.mean(), abs=0.02)
     assert r["stuck"][late].mean() == pytest.approx(ref["stuck"][late_ref].mean(), abs=0.003)
@@ -50,8 +52,10 @@ def test_navarro_lopez_torque_driven_stick_slip_matches_scipy_reference():
 def steady_speed(torque, wob=WOB, damping=425.0 + 50.0):
     """Closed form: a torque-driven chain turning uniformly has no spring or
     inter-disc damper work; T = (C_table + C_bit) w + R W (mu_c + (mu_s - mu_c) e^(-gamma w))."""
+
     def f(w):
         return damping * w + R_BIT * wob * (MU_C + (MU_S - MU_C) * math.exp(-GAMMA * w)) - torque
+
     # the upper root, above the minimum of f where friction stops weakening faster than damping grows
     w_min = math.log(GAMMA * R_BIT * wob * (MU_S - MU_C) / damping) / GAMMA
     return brentq(f, w_min, 1e3)
@@ -141,14 +145,18 @@ def test_energy_audit_closes_with_axial_work():
         e0 = fmu.get("string_energy")
         r = fmu.run(23.0, h=h, outputs=outs)
         e1 = fmu.get("string_energy")
+
     def trap(y):
         return float(np.sum(0.5 * (y[1:] + y[:-1])) * h)
+
     drive = trap(r["surface_torque"] * r["surface_speed"])
     axial_in = trap((M * G - r["hook_load"] - W0) * V + W0 * r["rop"])
     bit = trap(r["tob"] * r["bit_speed"]) + trap(r["wob"] * r["rop"])
     dampers = trap(50.0 * r["bit_speed"] ** 2) + trap(params["axial_damping"] * (V - r["rop"]) ** 2)
-    print(f"drive {drive:.6g} J, axial in {axial_in:.6g} J, bit {bit:.6g} J, dampers {dampers:.6g} J, "
-          f"stored {e1 - e0:.6g} J")
+    print(
+        f"drive {drive:.6g} J, axial in {axial_in:.6g} J, bit {bit:.6g} J, dampers {dampers:.6g} J, "
+        f"stored {e1 - e0:.6g} J"
+    )
     assert r["stuck"].mean() > 0.1 and np.ptp(r["wob"]) > 0.2 * W0
     assert abs(axial_in) > 0.01 * drive
     assert drive + axial_in == pytest.approx(bit + dampers + (e1 - e0), rel=2e-3)
@@ -160,11 +168,27 @@ def test_outputs_are_finite_and_wob_never_negative(case):
     output stays finite, the WOB is never negative, and bit_bounce is set exactly
     when the contact force is zero (the law's definition of lift-off)."""
     from lumped_cases import RGD_CASE
-    params = {"navarro-lopez": dict(NAVARRO_LOPEZ, drive_torque=10000.0),
-              "bouncing": dict(THREE_DOF, drive_speed=20.0),
-              "rgd stick-slip": dict(RGD_CASE, drive_speed=math.pi)}[case]
-    outs = ["bit_speed", "wob", "tob", "surface_speed", "surface_torque", "bit_angle", "twist", "bit_depth", "rop",
-            "hook_load", "depth_of_cut", "stuck", "bit_bounce"]
+
+    params = {
+        "navarro-lopez": dict(NAVARRO_LOPEZ, drive_torque=10000.0),
+        "bouncing": dict(THREE_DOF, drive_speed=20.0),
+        "rgd stick-slip": dict(RGD_CASE, drive_speed=math.pi),
+    }[case]
+    outs = [
+        "bit_speed",
+        "wob",
+        "tob",
+        "surface_speed",
+        "surface_torque",
+        "bit_angle",
+        "twist",
+        "bit_depth",
+        "rop",
+        "hook_load",
+        "depth_of_cut",
+        "stuck",
+        "bit_bounce",
+    ]
     with Drillstring(**params) as fmu:
         r = fmu.run(60.0, h=1e-3, outputs=outs)
         assert not fmu.errors()
@@ -176,12 +200,15 @@ def test_outputs_are_finite_and_wob_never_negative(case):
         assert r["bit_bounce"].any()
 
 
-@pytest.mark.parametrize("bad, message", [
-    (dict(lumped_stiffness_2=0.0), "lumped_stiffness_2 = 0 N.m/rad: must be > 0"),
-    (dict(lumped_inertia_2=0.0), "the chain needs a driven disc and a bit disc in speed mode"),
-    (dict(bit_rock_law="formation_contact", formation_stiffness=0.0), "formation_stiffness = 0 N/m: must be > 0"),
-    (dict(bit_rock_law="rgd", axial_mass=0.0), "axial_mass = 0 kg: must be > 0"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (dict(lumped_stiffness_2=0.0), "lumped_stiffness_2 = 0 N.m/rad: must be > 0"),
+        (dict(lumped_inertia_2=0.0), "the chain needs a driven disc and a bit disc in speed mode"),
+        (dict(bit_rock_law="formation_contact", formation_stiffness=0.0), "formation_stiffness = 0 N/m: must be > 0"),
+        (dict(bit_rock_law="rgd", axial_mass=0.0), "axial_mass = 0 kg: must be > 0"),
+    ],
+)
 def test_bad_chain_parameters_are_rejected_with_a_message(bad, message):
     """Interface contract: a parameter out of its physical range gives fmi2Error with
     a message naming the variable and the value."""

@@ -11,14 +11,18 @@ from fmu_session import Drillstring
 from lumped_cases import FEED, NAVARRO_LOPEZ, RGD_CASE, THREE_DOF
 
 CONFIGS = {
-    "navarro-lopez torque": (dict(NAVARRO_LOPEZ, drive_torque=10000.0),
-                             lambda t: {"drive_torque": 10000.0 + 300.0 * math.sin(0.9 * t)}),
-    "formation contact": (dict(THREE_DOF, drive_speed=8.0),
-                          lambda t: {"drive_speed": 8.0 + 0.5 * math.sin(0.7 * t),
-                                     "hook_speed": FEED * (1 + 0.2 * math.sin(1.1 * t))}),
-    "rgd": (dict(RGD_CASE, drive_speed=2 * math.pi),
-            lambda t: {"drive_speed": 2 * math.pi + 0.3 * math.sin(0.5 * t),
-                       "wob_setpoint": 1000.0 * (1 + math.sin(t))}),
+    "navarro-lopez torque": (
+        dict(NAVARRO_LOPEZ, drive_torque=10000.0),
+        lambda t: {"drive_torque": 10000.0 + 300.0 * math.sin(0.9 * t)},
+    ),
+    "formation contact": (
+        dict(THREE_DOF, drive_speed=8.0),
+        lambda t: {"drive_speed": 8.0 + 0.5 * math.sin(0.7 * t), "hook_speed": FEED * (1 + 0.2 * math.sin(1.1 * t))},
+    ),
+    "rgd": (
+        dict(RGD_CASE, drive_speed=2 * math.pi),
+        lambda t: {"drive_speed": 2 * math.pi + 0.3 * math.sin(0.5 * t), "wob_setpoint": 1000.0 * (1 + math.sin(t))},
+    ),
 }
 OUTS = ["bit_speed", "surface_torque", "tob", "wob", "rop", "bit_depth", "depth_of_cut", "stuck", "bit_bounce"]
 

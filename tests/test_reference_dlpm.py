@@ -15,8 +15,8 @@ from scipy.integrate import trapezoid
 import closed_form as cf
 from reference_dlpm import grid, simulate_dlpm
 
-RPM = 2.0 * math.pi / 60.0      # rad/s per rpm
-WOB = 97347.0                   # N, string B
+RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
+WOB = 97347.0  # N, string B
 
 
 def upward_crossing_times(t, x, level):
@@ -49,8 +49,7 @@ def energy_residual(res, bha_damping, drive_work=None):
     t, wb = res["time"], res["bit_speed"]
     if drive_work is None:
         drive_work = trapezoid(res["surface_torque"] * res["surface_speed"], t)
-    dissipated = (trapezoid(res["tob"] * wb, t)
-                  + trapezoid(bha_damping * wb ** 2, t))
+    dissipated = trapezoid(res["tob"] * wb, t) + trapezoid(bha_damping * wb**2, t)
     stored = res["string_energy"][-1] - res["string_energy"][0]
     return (drive_work - dissipated - stored) / drive_work
 
@@ -63,8 +62,7 @@ def stick_slip_60rpm():
 
 def test_grid_length_error_is_below_one_per_mille():
     """Source: brief for the reference (delay error < 0.1 %), any geometry."""
-    for params in ({}, {"collar_length": 200.0, "pipe_length": 1000.0},
-                   {"collar_length": 37.0}):
+    for params in ({}, {"collar_length": 200.0, "pipe_length": 1000.0}, {"collar_length": 37.0}):
         for section in grid(params, 2e-4, 1e-3)["sections"]:
             assert section["length_error"] < 1e-3, (params, section)
 
@@ -104,8 +102,7 @@ def test_free_bit_rings_at_the_first_closed_form_frequency():
     Z cos(kL) = w J_b sin(kL).
     """
     params = {"friction_law": "none", "bha_damping": 0.0}
-    res = simulate_dlpm(params, 300.0, dt=1e-3, drive_speed=0.1,
-                        output_interval=1e-2)
+    res = simulate_dlpm(params, 300.0, dt=1e-3, drive_speed=0.1, output_interval=1e-2)
     w1 = cf.torsional_frequencies(params, 2)[0]
     measured = spectral_peak(res["time"], res["bit_speed"], 0.5 * w1, 1.5 * w1)
     assert abs(measured / w1 - 1) < 0.01
@@ -118,13 +115,17 @@ def test_collar_joint_rings_at_the_transfer_matrix_frequencies():
     (J_b = 1 kg.m2): the first three ringing peaks must match the roots of
     the transfer-matrix equation, which checks the joint scattering.
     """
-    params = {"friction_law": "none", "bha_damping": 0.0, "bha_inertia": 1.0,
-              "pipe_length": 1000.0, "pipe_id": 0.095, "collar_length": 200.0}
-    res = simulate_dlpm(params, 300.0, dt=1e-3, drive_speed=0.1,
-                        output_interval=1e-2)
+    params = {
+        "friction_law": "none",
+        "bha_damping": 0.0,
+        "bha_inertia": 1.0,
+        "pipe_length": 1000.0,
+        "pipe_id": 0.095,
+        "collar_length": 200.0,
+    }
+    res = simulate_dlpm(params, 300.0, dt=1e-3, drive_speed=0.1, output_interval=1e-2)
     for w_cf in cf.torsional_frequencies(params, 3):
-        measured = spectral_peak(res["time"], res["bit_speed"],
-                                 0.8 * w_cf, 1.2 * w_cf)
+        measured = spectral_peak(res["time"], res["bit_speed"], 0.8 * w_cf, 1.2 * w_cf)
         assert abs(measured / w_cf - 1) < 0.01, (w_cf, measured)
 
 
@@ -134,8 +135,7 @@ def test_closed_form_frequencies_of_string_a_match_the_thesis_fe_table():
     The exact continuous frequencies (bit free, J_b = 0) lie at or below the
     consistent-mass FE values (Rayleigh-Ritz bound) and close to them.
     """
-    params = {"pipe_length": 1000.0, "pipe_id": 0.095, "collar_length": 200.0,
-              "bha_inertia": 0.0}
+    params = {"pipe_length": 1000.0, "pipe_id": 0.095, "collar_length": 200.0, "bha_inertia": 0.0}
     fe = np.array([1.705, 10.1197, 19.8168, 29.7083, 39.699])
     exact = cf.torsional_frequencies(params, 5)
     rel = fe / exact - 1
@@ -155,8 +155,7 @@ def test_energy_audit_closes_in_stick_slip(stick_slip_60rpm):
     assert res["stuck"].any()
     residual = energy_residual(res, cf.STRING_B["bha_damping"])
     assert abs(residual) < 0.01
-    work = trapezoid(res["surface_torque"] * res["surface_speed"],
-                     res["time"])
+    work = trapezoid(res["surface_torque"] * res["surface_speed"], res["time"])
     swing = np.ptp(res["string_energy"])
     assert abs(residual) * work < 0.01 * swing
 
@@ -170,9 +169,9 @@ def test_energy_audit_closes_in_torque_mode():
     torque = 12000.0
     res = simulate_dlpm({"drive_mode": "torque"}, 30.0, drive_torque=torque)
     t, w1 = res["time"], res["surface_speed"]
-    assert np.ptp(w1) > 1.0                    # the drive really moved
+    assert np.ptp(w1) > 1.0  # the drive really moved
     cd = cf.STRING_B["drive_damping"]
-    net_work = trapezoid(torque * w1 - cd * w1 ** 2, t)
+    net_work = trapezoid(torque * w1 - cd * w1**2, t)
     residual = energy_residual(res, cf.STRING_B["bha_damping"], net_work)
     assert abs(residual) < 0.01
 
@@ -191,10 +190,9 @@ def test_string_b_sticks_and_slips_at_60_rpm(stick_slip_60rpm):
     peak_ratio = res["bit_speed"][late].max() / omega
     assert stuck_fraction > 0.1
     assert 1.5 < peak_ratio < 4.0
-    periods = np.diff(upward_crossing_times(res["time"][late],
-                                            res["bit_speed"][late], 2 * omega))
+    periods = np.diff(upward_crossing_times(res["time"][late], res["bit_speed"][late], 2 * omega))
     assert len(periods) >= 3
-    assert np.ptp(periods) < 0.1 * periods.mean()   # a regular limit cycle
+    assert np.ptp(periods) < 0.1 * periods.mean()  # a regular limit cycle
 
 
 def test_bit_torque_follows_the_karnopp_stribeck_law(stick_slip_60rpm):
@@ -212,8 +210,7 @@ def test_bit_torque_follows_the_karnopp_stribeck_law(stick_slip_60rpm):
     wb, tob, stuck = res["bit_speed"], res["tob"], res["stuck"] == 1
     band = cf.STRING_B["karnopp_band"]
     sliding = np.abs(wb) >= band
-    expected = np.array([math.copysign(cf.coulomb_torque({}, w, WOB), w)
-                         for w in wb[sliding]])
+    expected = np.array([math.copysign(cf.coulomb_torque({}, w, WOB), w) for w in wb[sliding]])
     assert np.allclose(tob[sliding], expected, rtol=1e-12)
 
     t_s = cf.STRING_B["bit_radius"] * WOB * cf.STRING_B["mu_static"]
@@ -231,8 +228,7 @@ def test_string_b_stops_sticking_at_200_rpm():
     At 200 rpm with gamma_b = 0.9 the start-up transient may stick, but
     after 60 s the bit no longer sticks.
     """
-    res = simulate_dlpm({"stribeck_decay": 0.9}, 120.0,
-                        drive_speed=200 * RPM)
+    res = simulate_dlpm({"stribeck_decay": 0.9}, 120.0, drive_speed=200 * RPM)
     late = res["time"] >= 60.0
     assert not res["stuck"][late].any()
     assert res["bit_speed"][late].min() > 0.5 * 200 * RPM
@@ -266,10 +262,8 @@ def test_stick_slip_does_not_depend_on_the_karnopp_band():
     for band in (1e-6, 1e-3):
         res = simulate_dlpm({"karnopp_band": band}, 40.0, drive_speed=omega)
         late = res["time"] >= 20.0
-        periods = np.diff(upward_crossing_times(
-            res["time"][late], res["bit_speed"][late], 2 * omega))
-        stats.append((res["stuck"][late].mean(),
-                      res["bit_speed"][late].max(), periods.mean()))
+        periods = np.diff(upward_crossing_times(res["time"][late], res["bit_speed"][late], 2 * omega))
+        stats.append((res["stuck"][late].mean(), res["bit_speed"][late].max(), periods.mean()))
     (f1, p1, t1), (f2, p2, t2) = stats
     assert abs(f1 - f2) < 0.01
     assert abs(p1 / p2 - 1) < 0.01

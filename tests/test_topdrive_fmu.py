@@ -35,7 +35,8 @@ def test_topdrive_fmu_validates_and_names_its_own_model():
     names = {v.name: v for v in md.modelVariables}
     assert names["drive_torque"].causality == "output"
     assert {"speed_setpoint", "surface_speed", "surface_torque"} == {
-        n for n, v in names.items() if v.causality == "input"}
+        n for n, v in names.items() if v.causality == "input"
+    }
     with zipfile.ZipFile(FMU) as z:
         assert "binaries/linux64/TopDrive.so" in z.namelist()
         assert "documentation/index.html" in z.namelist()
@@ -54,20 +55,27 @@ def test_topdrive_binary_exports_only_fmi_functions(tmp_path):
 def test_topdrive_binary_links_no_solver(tmp_path):
     """TopDrive's model has no ODEs: its binary carries neither the solver layer nor
     SUNDIALS (the Drillstring binary, built the same way, does: the check can see them)."""
+
     def solver_symbols(fmu, name):
         with zipfile.ZipFile(fmu) as z:
             so = z.extract(f"binaries/linux64/{name}.so", tmp_path / name)
         out = subprocess.run(["nm", so], capture_output=True, text=True, check=True).stdout
-        return [line.split()[-1] for line in out.splitlines()
-                if line.split()[-1].startswith(("CVode", "SUN", "N_V", "solver_", "integrator_"))]
+        return [
+            line.split()[-1]
+            for line in out.splitlines()
+            if line.split()[-1].startswith(("CVode", "SUN", "N_V", "solver_", "integrator_"))
+        ]
 
     assert solver_symbols(FMU, "TopDrive") == []
     assert len(solver_symbols(FMU.parent / "Drillstring.fmu", "Drillstring")) > 100
 
 
 def test_calculated_parameters_are_the_referred_inertia_and_the_table_torque_limit():
-    v = initial_values({"gear_ratio": 4.0, "motor_inertia": 12.0, "table_inertia": 300.0,
-                        "motor_torque_limit": 2e3}, ["drive_inertia", "table_torque_limit"], fmu=FMU)
+    v = initial_values(
+        {"gear_ratio": 4.0, "motor_inertia": 12.0, "table_inertia": 300.0, "motor_torque_limit": 2e3},
+        ["drive_inertia", "table_torque_limit"],
+        fmu=FMU,
+    )
     assert v["drive_inertia"] == pytest.approx(300.0 + 16 * 12.0)
     assert v["table_torque_limit"] == pytest.approx(8e3)
 
@@ -90,10 +98,12 @@ def test_motor_torque_ramps_at_its_rate_limit_and_saturates():
 def controllers():
     z = 291.9
     kp, ki = c.stiff_pi_gains(z, 930.0)
-    return {"constant_torque": c.ConstantTorque(12e3),
-            "stiff_pi": c.PIController(kp, ki, "stiff_pi"),
-            "soft_torque": c.PIController(z, 718.3, "soft_torque"),
-            "z_torque": c.ZTorque(kp, ki, z)}
+    return {
+        "constant_torque": c.ConstantTorque(12e3),
+        "stiff_pi": c.PIController(kp, ki, "stiff_pi"),
+        "soft_torque": c.PIController(z, 718.3, "soft_torque"),
+        "z_torque": c.ZTorque(kp, ki, z),
+    }
 
 
 @pytest.mark.parametrize("kind", ["constant_torque", "stiff_pi", "soft_torque", "z_torque"])
@@ -127,6 +137,7 @@ def test_each_controller_steps_like_its_python_class(kind):
 
 def test_fmu_state_replays_bit_for_bit():
     with FmuInstance.open({"controller": "z_torque"}, fmu=FMU) as s:
+
         def run(k0, k1):
             out = []
             for k in range(k0, k1):
@@ -134,6 +145,7 @@ def test_fmu_state_replays_bit_for_bit():
                 s.do_step(k * 1e-3, 1e-3)
                 out.append(s.get_values(["drive_torque", "speed_reference"]))
             return out
+
         run(0, 100)
         state = s.fmu.getFMUstate()
         first = run(100, 300)

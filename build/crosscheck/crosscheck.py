@@ -103,9 +103,16 @@ def write_csv(path, table):
 
 def simulate_case(fmu, case, inputs):
     """An importer's run of the package: default start values, the _in.csv inputs."""
-    return simulate_fmu(str(fmu), start_time=0.0, stop_time=case["stop_time"], step_size=case["step_size"],
-                        output_interval=case["output_interval"], relative_tolerance=case["rel_tol"],
-                        input=inputs, output=case["outputs"])
+    return simulate_fmu(
+        str(fmu),
+        start_time=0.0,
+        stop_time=case["stop_time"],
+        step_size=case["step_size"],
+        output_interval=case["output_interval"],
+        relative_tolerance=case["rel_tol"],
+        input=inputs,
+        output=case["outputs"],
+    )
 
 
 # fmpy 0.3.32's native logger proxy keeps one global callback: simulate_fmu(logger=f)
@@ -117,6 +124,7 @@ _PERMANENT_LOGGER = fmi2CallbackLoggerTYPE(printLogMessage)
 
 def restore_fmpy_logger_proxy():
     from fmpy.logging import addLoggerProxy
+
     callbacks = fmi2CallbackFunctions()
     callbacks.logger = _PERMANENT_LOGGER
     addLoggerProxy(ctypes.byref(callbacks))
@@ -127,8 +135,13 @@ def model_available(fmu, values):
     messages = []
     try:
         try:
-            simulate_fmu(str(fmu), stop_time=1e-3, step_size=1e-3, start_values=values,
-                         logger=lambda env, name, status, category, message: messages.append(message.decode()))
+            simulate_fmu(
+                str(fmu),
+                stop_time=1e-3,
+                step_size=1e-3,
+                start_values=values,
+                logger=lambda env, name, status, category, message: messages.append(message.decode()),
+            )
         finally:
             restore_fmpy_logger_proxy()
     except FMICallException:
@@ -158,15 +171,17 @@ def write_case(fmu, out, case):
     for n in result.dtype.names:
         table[n] = result[n]
     write_csv(folder / f"{m}_ref.csv", table)
-    (folder / f"{m}_ref.opt").write_text(f"StartTime,0.0\nStopTime,{case['stop_time']!r}\n"
-                                         f"StepSize,{case['step_size']!r}\nRelTol,{case['rel_tol']!r}\n")
+    (folder / f"{m}_ref.opt").write_text(
+        f"StartTime,0.0\nStopTime,{case['stop_time']!r}\nStepSize,{case['step_size']!r}\nRelTol,{case['rel_tol']!r}\n"
+    )
     (folder / "ReadMe.txt").write_text(
         f"{m}: {case['description']}\n\n"
         f"Simulate {m}.fmu (FMI 2.0 Co-Simulation) from 0 to {case['stop_time']} s with communication step "
         f"{case['step_size']} s and the inputs of {m}_in.csv (held over each step); set no parameters: the "
         f"package's start values are the case.  Compare {', '.join(case['outputs'])} with {m}_ref.csv "
         f"(sampled every {case['output_interval']} s).\n\n"
-        f"Written by build/crosscheck/crosscheck.py of the Drillstring project.\n")
+        f"Written by build/crosscheck/crosscheck.py of the Drillstring project.\n"
+    )
     stuck = table["stuck"] if "stuck" in table.dtype.names else None
     phases = int(np.sum(np.diff(stuck) != 0)) if stuck is not None else -1
     print(f"crosscheck.py: {folder}: {len(table)} samples, {phases} stick/slip changes")

@@ -78,13 +78,15 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         return NULL;
     }
     if (fmuType != fmi2CoSimulation) {
-        if (logger) logger(env, instanceName, fmi2Error, "logStatusError",
-                           "fmi2Instantiate: this FMU supports Co-Simulation only (fmuType = fmi2ModelExchange)");
+        if (logger)
+            logger(env, instanceName, fmi2Error, "logStatusError",
+                   "fmi2Instantiate: this FMU supports Co-Simulation only (fmuType = fmi2ModelExchange)");
         return NULL;
     }
     if (!fmuGUID || strcmp(fmuGUID, MODEL_GUID) != 0) {
-        if (logger) logger(env, instanceName, fmi2Error, "logStatusError",
-                           "fmi2Instantiate: the GUID does not match this binary's modelDescription.xml");
+        if (logger)
+            logger(env, instanceName, fmi2Error, "logStatusError",
+                   "fmi2Instantiate: the GUID does not match this binary's modelDescription.xml");
         return NULL;
     }
     inst = (Instance *)calloc(1, sizeof *inst);
@@ -101,7 +103,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->log_categories = ALL_CATEGORIES; /* no fmi2SetDebugLogging can precede this call: log it */
     inst->state = STATE_INSTANTIATED;
     inst->resource_dir = resource_path(fmuResourceLocation);
-    LOG_CALL(inst, "fmi2Instantiate(instanceName = \"%s\", fmuResourceLocation = \"%s\", visible = %d, "
+    LOG_CALL(inst,
+             "fmi2Instantiate(instanceName = \"%s\", fmuResourceLocation = \"%s\", visible = %d, "
              "loggingOn = %d): resources at \"%s\"",
              instanceName, fmuResourceLocation ? fmuResourceLocation : "(null)", (int)visible, (int)loggingOn,
              inst->resource_dir ? inst->resource_dir : "(none)");
@@ -130,12 +133,13 @@ void fmi2FreeInstance(fmi2Component c)
     free(inst);
 }
 
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance, fmi2Real startTime,
+                               fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
     Instance *inst = (Instance *)c;
     if (bad_state(inst, "fmi2SetupExperiment", MASK_fmi2SetupExperiment)) return fmi2Error;
-    LOG_CALL(inst, "fmi2SetupExperiment(toleranceDefined = %d, tolerance = %.17g, startTime = %.17g, "
+    LOG_CALL(inst,
+             "fmi2SetupExperiment(toleranceDefined = %d, tolerance = %.17g, startTime = %.17g, "
              "stopTimeDefined = %d, stopTime = %.17g)",
              (int)toleranceDefined, tolerance, startTime, (int)stopTimeDefined, stopTime);
     if (!isfinite(startTime) || fabs(startTime) > MAX_TIME) {
@@ -260,11 +264,13 @@ static int settable(Instance *inst, const char *fn, const VariableInfo *v)
         ok = v->causality == CAUSALITY_INPUT || v->causality == CAUSALITY_PARAMETER;
     if (!ok)
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s (%s, %s) cannot be set in state %s", fn, v->name,
-                     v->causality == CAUSALITY_PARAMETER ? "parameter" :
-                     v->causality == CAUSALITY_INPUT ? "input" :
-                     v->causality == CAUSALITY_OUTPUT ? "output" : "calculated parameter",
-                     v->variability == VARIABILITY_FIXED ? "fixed" :
-                     v->variability == VARIABILITY_TUNABLE ? "tunable" : "continuous",
+                     v->causality == CAUSALITY_PARAMETER ? "parameter"
+                     : v->causality == CAUSALITY_INPUT   ? "input"
+                     : v->causality == CAUSALITY_OUTPUT  ? "output"
+                                                         : "calculated parameter",
+                     v->variability == VARIABILITY_FIXED     ? "fixed"
+                     : v->variability == VARIABILITY_TUNABLE ? "tunable"
+                                                             : "continuous",
                      state_name(inst->state));
     return ok;
 }
@@ -304,18 +310,18 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     return get_values((Instance *)c, "fmi2GetReal", vr, nvr, TYPE_REAL, TYPE_REAL, value);
 }
 
-#define GET_CONVERTED(fn, ctype, t1, t2, conv)                                              \
-    Instance *inst = (Instance *)c;                                                         \
-    size_t k;                                                                               \
-    fmi2Status s;                                                                           \
-    double buf[64] = {0};                                                                   \
-    for (k = 0; k < nvr; k += 64) {                                                         \
-        size_t m = nvr - k < 64 ? nvr - k : 64, j;                                          \
-        s = get_values(inst, fn, vr + k, m, t1, t2, buf);                                   \
-        if (s != fmi2OK) return s;                                                          \
-        for (j = 0; j < m; j++) value[k + j] = (ctype)conv(buf[j]);                         \
-    }                                                                                       \
-    if (nvr == 0) return get_values(inst, fn, vr, 0, t1, t2, buf);                          \
+#define GET_CONVERTED(fn, ctype, t1, t2, conv)                                                                         \
+    Instance *inst = (Instance *)c;                                                                                    \
+    size_t k;                                                                                                          \
+    fmi2Status s;                                                                                                      \
+    double buf[64] = {0};                                                                                              \
+    for (k = 0; k < nvr; k += 64) {                                                                                    \
+        size_t m = nvr - k < 64 ? nvr - k : 64, j;                                                                     \
+        s = get_values(inst, fn, vr + k, m, t1, t2, buf);                                                              \
+        if (s != fmi2OK) return s;                                                                                     \
+        for (j = 0; j < m; j++) value[k + j] = (ctype)conv(buf[j]);                                                    \
+    }                                                                                                                  \
+    if (nvr == 0) return get_values(inst, fn, vr, 0, t1, t2, buf);                                                     \
     return fmi2OK;
 
 #define AS_INT(x) ((int)(x))
@@ -348,18 +354,18 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     return set_values((Instance *)c, "fmi2SetReal", vr, nvr, TYPE_REAL, TYPE_REAL, value);
 }
 
-#define SET_CONVERTED(fn, t1, t2)                                                           \
-    Instance *inst = (Instance *)c;                                                         \
-    size_t k;                                                                               \
-    fmi2Status s;                                                                           \
-    double buf[64] = {0};                                                                   \
-    for (k = 0; k < nvr; k += 64) {                                                         \
-        size_t m = nvr - k < 64 ? nvr - k : 64, j;                                          \
-        for (j = 0; j < m; j++) buf[j] = (double)value[k + j];                              \
-        s = set_values(inst, fn, vr + k, m, t1, t2, buf);                                   \
-        if (s != fmi2OK) return s;                                                          \
-    }                                                                                       \
-    if (nvr == 0) return set_values(inst, fn, vr, 0, t1, t2, buf);                          \
+#define SET_CONVERTED(fn, t1, t2)                                                                                      \
+    Instance *inst = (Instance *)c;                                                                                    \
+    size_t k;                                                                                                          \
+    fmi2Status s;                                                                                                      \
+    double buf[64] = {0};                                                                                              \
+    for (k = 0; k < nvr; k += 64) {                                                                                    \
+        size_t m = nvr - k < 64 ? nvr - k : 64, j;                                                                     \
+        for (j = 0; j < m; j++) buf[j] = (double)value[k + j];                                                         \
+        s = set_values(inst, fn, vr + k, m, t1, t2, buf);                                                              \
+        if (s != fmi2OK) return s;                                                                                     \
+    }                                                                                                                  \
+    if (nvr == 0) return set_values(inst, fn, vr, 0, t1, t2, buf);                                                     \
     return fmi2OK;
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
@@ -421,7 +427,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     Instance *inst = (Instance *)c;
     double t_end;
     if (bad_state(inst, "fmi2DoStep", MASK_fmi2DoStep)) return fmi2Error;
-    LOG_CALL(inst, "fmi2DoStep(currentCommunicationPoint = %.17g, communicationStepSize = %.17g, "
+    LOG_CALL(inst,
+             "fmi2DoStep(currentCommunicationPoint = %.17g, communicationStepSize = %.17g, "
              "noSetFMUStatePriorToCurrentPoint = %d)",
              currentCommunicationPoint, communicationStepSize, (int)noSetFMUStatePriorToCurrentPoint);
     if (!(communicationStepSize > 0) || !isfinite(communicationStepSize)) {

@@ -7,7 +7,7 @@
 
 #include "fmi2/internal.h"
 
-#define STATE_MAGIC 0x53465344L  /* "DSFS" */
+#define STATE_MAGIC 0x53465344L /* "DSFS" */
 #define STATE_FORMAT 1L
 
 typedef struct {
@@ -239,4 +239,3 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     *state = s;
     return fmi2OK;
 }
-

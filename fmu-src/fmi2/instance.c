@@ -90,13 +90,13 @@ void free_model(Instance *inst)
 int check_range(Instance *inst, const VariableInfo *v, double x, const char *fn)
 {
     if (v->has_min && x < v->min) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s = %.17g %s is below its minimum %.17g", fn, v->name,
-                     x, v->unit, v->min);
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s = %.17g %s is below its minimum %.17g", fn, v->name, x,
+                     v->unit, v->min);
         return 1;
     }
     if (v->has_max && x > v->max) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s = %.17g %s is above its maximum %.17g", fn, v->name,
-                     x, v->unit, v->max);
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s = %.17g %s is above its maximum %.17g", fn, v->name, x,
+                     v->unit, v->max);
         return 1;
     }
     if (v->type == TYPE_ENUMERATION && !enumeration_item(v->declared_type, (int)x)) {

@@ -68,17 +68,17 @@ struct Instance {
     char *name;
     fmi2CallbackLogger logger;
     fmi2ComponentEnvironment environment;
-    char *resource_dir;     /* fmuResourceLocation decoded to a local path, or NULL */
+    char *resource_dir; /* fmuResourceLocation decoded to a local path, or NULL */
     int logging_on;
     unsigned int log_categories;
 
     FmiState state;
-    double time;            /* the FMU's clock: the last communication point */
+    double time; /* the FMU's clock: the last communication point */
     double start_time;
-    double values[VR_MAX];  /* every variable, indexed by value reference */
-    double starts[VR_MAX];  /* start values: the table's, then resources/start_values.csv */
-    int inputs_changed;     /* an input or tunable parameter changed since the last step */
-    double tolerance;       /* the importer's relative tolerance (fmi2SetupExperiment), 0 = none */
+    double values[VR_MAX]; /* every variable, indexed by value reference */
+    double starts[VR_MAX]; /* start values: the table's, then resources/start_values.csv */
+    int inputs_changed;    /* an input or tunable parameter changed since the last step */
+    double tolerance;      /* the importer's relative tolerance (fmi2SetupExperiment), 0 = none */
 
     const ModelOps *ops;
     void *model;

@@ -10,9 +10,9 @@
  * (section 4.2.4).  StepInProgress and StepCanceled are never entered (steps are
  * synchronous), StepFailed never (fmi2DoStep returns fmi2OK or fmi2Error, never
  * fmi2Discard) and Fatal never (instances share nothing), so they have no bits. */
-#define ALL_STATES                                                                          \
-    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | \
-     STATE_TERMINATED | STATE_ERROR)
+#define ALL_STATES                                                                                                     \
+    (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED |          \
+     STATE_ERROR)
 #define MASK_fmi2SetDebugLogging ALL_STATES
 #define MASK_fmi2SetupExperiment STATE_INSTANTIATED
 #define MASK_fmi2EnterInitializationMode STATE_INSTANTIATED

@@ -30,7 +30,8 @@ char *resource_path(const char *uri)
     if (p[0] == '/' && p[1] == '/') {
         p += 2;
         if (strncmp(p, "localhost/", 10) == 0) p += 9;
-        else if (*p != '/') return NULL; /* file://host/...: not on this machine */
+        else if (*p != '/')
+            return NULL; /* file://host/...: not on this machine */
     }
     if (*p != '/') return NULL;
     path = (char *)malloc(strlen(p) + 1);

@@ -34,16 +34,16 @@ struct Solver {
     SolverConfig config;
     SUNContext context;
     N_Vector y, atol, dky;
-    DkyStorage *dky_storage;  /* dky's data */
-    double *scratch;          /* n values */
+    DkyStorage *dky_storage; /* dky's data */
+    double *scratch;         /* n values */
     void *cvode;
     SUNMatrix matrix;
     SUNLinearSolver linear;
     SUNNonlinearSolver nonlinear;
     long restarts;
-    double toward;      /* the target of the current run of solver_step calls */
-    long steps_toward;  /* steps taken towards it */
-    long totals[5]; /* statistics before the last CVodeReInit, which zeroes CVODE's own */
+    double toward;     /* the target of the current run of solver_step calls */
+    long steps_toward; /* steps taken towards it */
+    long totals[5];    /* statistics before the last CVodeReInit, which zeroes CVODE's own */
     /* config.cache_dense: the Nordsieck array of the last step, y(t) = sum_j zn[j] s^j,
      * s = (t - tn)/h (see solver_state_at); valid while nordsieck_q > 0 */
     int nordsieck_q, capture_n, capture_failed;
@@ -244,8 +244,7 @@ static void take_nordsieck(Solver *s, double t)
     realtype tn = 0, hu = 0;
     double x, *y = s->scratch;
     s->nordsieck_q = 0;
-    if (q < 1 || s->capture_c[q] != 1.0 || CVodeGetCurrentTime(s->cvode, &tn) ||
-        CVodeGetLastStep(s->cvode, &hu))
+    if (q < 1 || s->capture_c[q] != 1.0 || CVodeGetCurrentTime(s->cvode, &tn) || CVodeGetLastStep(s->cvode, &hu))
         return;
     x = s->capture_c[q - 1];
     if (x == 0.0 || !(hu > 0)) return; /* t = tn: s does not give h; the next point will */
@@ -261,7 +260,8 @@ static void take_nordsieck(Solver *s, double t)
         if (!(fabs(y[i] - d) <= 64 * DBL_EPSILON * bound + DBL_MIN)) {
             instance_log(s->inst, fmi2OK, LOG_SOLVER,
                          "CVODE: dense output from the Nordsieck array disagrees with CVodeGetDky at t = %.17g "
-                         "(%.17g vs %.17g): CVodeGetDky from now on", t, y[i], d);
+                         "(%.17g vs %.17g): CVodeGetDky from now on",
+                         t, y[i], d);
             s->capture_failed = 1;
             s->nordsieck_q = 0;
             return;
@@ -355,7 +355,11 @@ static void error_handler(int code, const char *module, const char *function, ch
     Solver *s = (Solver *)data;
     char *name = code == CV_WARNING ? NULL : CVodeGetReturnFlagName(code);
     instance_log(s->inst, code < 0 ? fmi2Error : fmi2Warning, code < 0 ? LOG_STATUS_ERROR : LOG_STATUS_WARNING,
-                 "%s %s (%s): %s", module, function, code == CV_WARNING ? "CV_WARNING" : name ? name : "?", msg);
+                 "%s %s (%s): %s", module, function,
+                 code == CV_WARNING ? "CV_WARNING"
+                 : name             ? name
+                                    : "?",
+                 msg);
     free(name);
 }
 
@@ -404,10 +408,8 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     if (check(s, CVodeSetUserData(s->cvode, s), "CVodeSetUserData")) goto failed;
     if (check(s, CVodeSVtolerances(s->cvode, config->rtol, s->atol), "CVodeSVtolerances")) goto failed;
     if (check(s, CVodeSetMaxNumSteps(s->cvode, MAX_STEPS_TOWARDS), "CVodeSetMaxNumSteps")) goto failed;
-    if (config->max_step > 0 && check(s, CVodeSetMaxStep(s->cvode, config->max_step), "CVodeSetMaxStep"))
-        goto failed;
-    if (config->max_order > 0 && check(s, CVodeSetMaxOrd(s->cvode, config->max_order), "CVodeSetMaxOrd"))
-        goto failed;
+    if (config->max_step > 0 && check(s, CVodeSetMaxStep(s->cvode, config->max_step), "CVodeSetMaxStep")) goto failed;
+    if (config->max_order > 0 && check(s, CVodeSetMaxOrd(s->cvode, config->max_order), "CVodeSetMaxOrd")) goto failed;
     switch (config->method) {
     case SOLVER_ADAMS:
         s->nonlinear = SUNNonlinSol_FixedPoint(s->y, 0, s->context);
@@ -430,8 +432,8 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
         s->linear = user_linear_solver(s);
         break;
     }
-    if (s->matrix && (!s->linear || check(s, CVodeSetLinearSolver(s->cvode, s->linear, s->matrix),
-                                          "CVodeSetLinearSolver")))
+    if (s->matrix &&
+        (!s->linear || check(s, CVodeSetLinearSolver(s->cvode, s->linear, s->matrix), "CVodeSetLinearSolver")))
         goto failed;
     if (config->method == SOLVER_BDF_USER && check(s, CVodeSetLinSysFn(s->cvode, linsys_adapter), "CVodeSetLinSysFn"))
         goto failed;
@@ -485,10 +487,7 @@ int solver_set_stop_time(Solver *s, double tstop)
     return check(s, CVodeSetStopTime(s->cvode, tstop), "CVodeSetStopTime");
 }
 
-int solver_set_max_step(Solver *s, double hmax)
-{
-    return check(s, CVodeSetMaxStep(s->cvode, hmax), "CVodeSetMaxStep");
-}
+int solver_set_max_step(Solver *s, double hmax) { return check(s, CVodeSetMaxStep(s->cvode, hmax), "CVodeSetMaxStep"); }
 
 int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *root)
 {
@@ -525,10 +524,7 @@ int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *r
     return 0;
 }
 
-int solver_root_info(Solver *s, int *info)
-{
-    return check(s, CVodeGetRootInfo(s->cvode, info), "CVodeGetRootInfo");
-}
+int solver_root_info(Solver *s, int *info) { return check(s, CVodeGetRootInfo(s->cvode, info), "CVodeGetRootInfo"); }
 
 int solver_state_at(Solver *s, double t, double *y)
 {

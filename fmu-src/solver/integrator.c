@@ -77,8 +77,7 @@ int integrator_advance(Integrator *I, double t_to, double t_end)
         if (I->root_pending) {
             if (I->t_root > t_to) break;
             I->root_pending = 0;
-            if (record(I, I->t_root, I->t_root) ||
-                I->hooks.handle_root(I->model, I->t_root, I->y_root, I->root_info))
+            if (record(I, I->t_root, I->t_root) || I->hooks.handle_root(I->model, I->t_root, I->y_root, I->root_info))
                 return 1;
         }
         if (I->holding) {

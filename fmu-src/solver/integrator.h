@@ -31,13 +31,13 @@ typedef struct {
 
 typedef struct {
     Instance *inst;
-    const char *name;           /* for messages */
+    const char *name; /* for messages */
     Solver *solver;
     IntegratorHooks hooks;
     void *model;
     int n, nroots;
-    double *y_solver;           /* where the solver stands */
-    double *y_step;             /* the last step's end */
+    double *y_solver; /* where the solver stands */
+    double *y_step;   /* the last step's end */
     /* a root beyond the communication point, handled when the clock reaches it */
     int root_pending;
     double t_root, *y_root;

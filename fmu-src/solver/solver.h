@@ -19,14 +19,14 @@ typedef int (*SolverLinSetup)(double t, const double *y, double gamma, void *use
 typedef int (*SolverLinSolve)(double *b, void *user);
 
 typedef struct {
-    int n;                 /* number of states */
-    int nroots;            /* number of root functions (0 = none) */
+    int n;      /* number of states */
+    int nroots; /* number of root functions (0 = none) */
     SolverMethod method;
     int upper_bandwidth, lower_bandwidth; /* SOLVER_BDF_BAND */
     double rtol;
-    const double *atol;    /* n absolute tolerances */
-    double max_step;       /* 0 = unlimited */
-    int max_order;         /* 0 = CVODE's default (12 Adams, 5 BDF) */
+    const double *atol; /* n absolute tolerances */
+    double max_step;    /* 0 = unlimited */
+    int max_order;      /* 0 = CVODE's default (12 Adams, 5 BDF) */
     SolverRhs rhs;
     SolverRoots roots;
     SolverLinSetup lin_setup; /* SOLVER_BDF_USER */
@@ -36,7 +36,7 @@ typedef struct {
      * systems ask for many points within one step; 0: CVodeGetDky per call */
     int cache_dense;
     void *user;
-    void *roots_user;      /* the roots' user data (NULL: user) */
+    void *roots_user; /* the roots' user data (NULL: user) */
 } SolverConfig;
 
 typedef struct Solver Solver;

@@ -15,6 +15,7 @@ const ModelOps *model_ops(const Instance *inst)
 const char *model_selection(const Instance *inst, char *buffer, size_t size)
 {
     const char *item = enumeration_item("ControllerKind", (int)V(inst, controller));
-    snprintf(buffer, size, "controller = %d (%s)", (int)V(inst, controller), item ? item : "not an item of ControllerKind");
+    snprintf(buffer, size, "controller = %d (%s)", (int)V(inst, controller),
+             item ? item : "not an item of ControllerKind");
     return buffer;
 }

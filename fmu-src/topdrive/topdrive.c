@@ -33,15 +33,16 @@ static int topdrive_validate(Instance *inst)
     int bad = 0;
     bad |= instance_require(inst, V(inst, gear_ratio) > 0, "gear_ratio = %g: must be > 0", V(inst, gear_ratio));
     bad |= instance_require(inst, V(inst, motor_torque_limit) > 0, "motor_torque_limit = %g N.m: must be > 0",
-                   V(inst, motor_torque_limit));
-    bad |= instance_require(inst, V(inst, motor_torque_rate_limit) > 0, "motor_torque_rate_limit = %g N.m/s: must be > 0",
-                   V(inst, motor_torque_rate_limit));
-    bad |= instance_require(inst, V(inst, table_inertia) + V(inst, gear_ratio) * V(inst, gear_ratio) * V(inst, motor_inertia) > 0,
-                   "table_inertia = %g kg.m2 with motor_inertia = %g kg.m2: the referred inertia must be > 0",
-                   V(inst, table_inertia), V(inst, motor_inertia));
+                            V(inst, motor_torque_limit));
+    bad |= instance_require(inst, V(inst, motor_torque_rate_limit) > 0,
+                            "motor_torque_rate_limit = %g N.m/s: must be > 0", V(inst, motor_torque_rate_limit));
+    bad |= instance_require(
+        inst, V(inst, table_inertia) + V(inst, gear_ratio) * V(inst, gear_ratio) * V(inst, motor_inertia) > 0,
+        "table_inertia = %g kg.m2 with motor_inertia = %g kg.m2: the referred inertia must be > 0",
+        V(inst, table_inertia), V(inst, motor_inertia));
     if (V(inst, controller) == ControllerKind_z_torque)
         bad |= instance_require(inst, V(inst, impedance) > 0, "impedance = %g N.m.s/rad: must be > 0 for z_torque",
-                       V(inst, impedance));
+                                V(inst, impedance));
     return bad;
 }
 
@@ -63,7 +64,8 @@ static int topdrive_create(Instance *inst, void **model)
     m->integral = clamp(t0, -limit, limit);
     m->lowpass = V(inst, surface_torque);
     m->motor = clamp(t0 / V(inst, gear_ratio), -V(inst, motor_torque_limit), V(inst, motor_torque_limit));
-    V(inst, drive_inertia) = V(inst, table_inertia) + V(inst, gear_ratio) * V(inst, gear_ratio) * V(inst, motor_inertia);
+    V(inst, drive_inertia) = V(inst, table_inertia) +
+                             V(inst, gear_ratio) * V(inst, gear_ratio) * V(inst, motor_inertia);
     V(inst, table_torque_limit) = limit;
     fill(inst, m, pi ? t0 : V(inst, constant_torque), pi ? V(inst, speed_setpoint) : 0.0);
     return 0;

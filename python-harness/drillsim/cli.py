@@ -75,8 +75,8 @@ def build_parser():
     from . import __version__
 
     parser = argparse.ArgumentParser(
-        prog="drillsim", description=_DESCRIPTION, epilog=_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+        prog="drillsim", description=_DESCRIPTION, epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--version", action="version", version=f"drillsim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for add_cli in SUBCOMMANDS:

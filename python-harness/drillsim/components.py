@@ -30,9 +30,20 @@ drive inertia and damping included.
 
 import math
 
-__all__ = ["UNITS", "Drive", "ConstantTorque", "PIController", "ZTorque", "TopDrive",
-           "NoMud", "BinghamMud", "pipe_impedance", "stiff_pi_gains", "soft_torque_gains",
-           "reflection_coefficient"]
+__all__ = [
+    "UNITS",
+    "Drive",
+    "ConstantTorque",
+    "PIController",
+    "ZTorque",
+    "TopDrive",
+    "NoMud",
+    "BinghamMud",
+    "pipe_impedance",
+    "stiff_pi_gains",
+    "soft_torque_gains",
+    "reflection_coefficient",
+]
 
 #: Units of the harness signals (FMU variables carry theirs in modelDescription.xml).
 UNITS = {
@@ -56,12 +67,13 @@ def _clamp(x, lo, hi):
 
 # ---- impedance rules ---------------------------------------------------------------
 
+
 def pipe_impedance(pipe_od, pipe_id, shear_modulus, density):
     """Torsional characteristic impedance Z = J_p sqrt(G rho) of a pipe [N.m.s/rad].
 
     ``J_p = pi/32 (od^4 - id^4)`` [m^4]; od, id in m, G in Pa, rho in kg/m3.
     """
-    jp = math.pi / 32.0 * (pipe_od ** 4 - pipe_id ** 4)
+    jp = math.pi / 32.0 * (pipe_od**4 - pipe_id**4)
     return jp * math.sqrt(shear_modulus * density)
 
 
@@ -94,6 +106,7 @@ def reflection_coefficient(drive_impedance, impedance):
 
 # ---- drive ---------------------------------------------------------------------------
 
+
 class Drive:
     """Top drive / rotary table: motor, gearbox and table.
 
@@ -122,8 +135,16 @@ class Drive:
     inputs = ("torque_command",)
     outputs = ("drive_torque", "motor_torque")
 
-    def __init__(self, gear_ratio=5.0, motor_inertia=30.0, table_inertia=180.0, damping=425.0,
-                 motor_torque_limit=10e3, motor_torque_rate_limit=50e3, initial_torque=None):
+    def __init__(
+        self,
+        gear_ratio=5.0,
+        motor_inertia=30.0,
+        table_inertia=180.0,
+        damping=425.0,
+        motor_torque_limit=10e3,
+        motor_torque_rate_limit=50e3,
+        initial_torque=None,
+    ):
         self.gear_ratio = float(gear_ratio)
         self.motor_inertia = float(motor_inertia)
         self.table_inertia = float(table_inertia)
@@ -144,7 +165,7 @@ class Drive:
     @property
     def inertia(self):
         """Inertia referred to the table [kg.m2]."""
-        return self.table_inertia + self.gear_ratio ** 2 * self.motor_inertia
+        return self.table_inertia + self.gear_ratio**2 * self.motor_inertia
 
     @property
     def table_torque_limit(self):
@@ -159,8 +180,7 @@ class Drive:
         """Start at table torque ``torque`` (default ``initial_torque``, else 0)."""
         if torque is None:
             torque = self.initial_torque or 0.0
-        self.motor = _clamp(torque / self.gear_ratio, -self.motor_torque_limit,
-                            self.motor_torque_limit)
+        self.motor = _clamp(torque / self.gear_ratio, -self.motor_torque_limit, self.motor_torque_limit)
         return self._outputs()
 
     def _outputs(self):
@@ -175,6 +195,7 @@ class Drive:
 
 
 # ---- controllers ---------------------------------------------------------------------
+
 
 class ConstantTorque:
     """A constant torque command at the table [N.m] (open loop)."""
@@ -229,14 +250,12 @@ class PIController:
     def _pi(self, reference, speed, dt):
         error = reference - speed
         command = self.kp * error + self.integral
-        self.integral = _clamp(self.integral + self.ki * error * dt, -self.integral_limit,
-                               self.integral_limit)
+        self.integral = _clamp(self.integral + self.ki * error * dt, -self.integral_limit, self.integral_limit)
         return command
 
     def step(self, t, dt, inputs):
         reference = inputs["speed_setpoint"]
-        return {"torque_command": self._pi(reference, inputs["surface_speed"], dt),
-                "speed_reference": reference}
+        return {"torque_command": self._pi(reference, inputs["surface_speed"], dt), "speed_reference": reference}
 
     def impedance(self, omega, drive):
         """Z_td(i omega) = kp + C + i (omega J - ki / omega)."""
@@ -261,8 +280,7 @@ class ZTorque(PIController):
     winding until break-away, which is how it starts from rest.
     """
 
-    def __init__(self, kp, ki, impedance, torque_highpass=0.2, min_speed_fraction=0.5,
-                 integral_limit=math.inf):
+    def __init__(self, kp, ki, impedance, torque_highpass=0.2, min_speed_fraction=0.5, integral_limit=math.inf):
         super().__init__(kp, ki, "z_torque", integral_limit)
         self.z = float(impedance)
         self.torque_highpass = float(torque_highpass)
@@ -284,8 +302,7 @@ class ZTorque(PIController):
         reference = setpoint - highpass / self.z
         floor = self.min_speed_fraction * setpoint
         reference = max(reference, floor) if setpoint >= 0 else min(reference, floor)
-        return {"torque_command": self._pi(reference, inputs["surface_speed"], dt),
-                "speed_reference": reference}
+        return {"torque_command": self._pi(reference, inputs["surface_speed"], dt), "speed_reference": reference}
 
     def impedance(self, omega, drive):
         """Z_td = (D + K) / (1 + K H / Z_z), K = kp + ki/(i w), D = C + i w J,
@@ -297,9 +314,13 @@ class ZTorque(PIController):
         return (d + k) / (1.0 + k * h / self.z)
 
     def parameters(self):
-        return {"kp": self.kp, "ki": self.ki, "impedance": self.z,
-                "torque_highpass": self.torque_highpass,
-                "min_speed_fraction": self.min_speed_fraction}
+        return {
+            "kp": self.kp,
+            "ki": self.ki,
+            "impedance": self.z,
+            "torque_highpass": self.torque_highpass,
+            "min_speed_fraction": self.min_speed_fraction,
+        }
 
 
 class TopDrive:
@@ -356,6 +377,7 @@ class TopDrive:
 
 # ---- mud -----------------------------------------------------------------------------
 
+
 class NoMud:
     """No mud torque."""
 
@@ -389,22 +411,18 @@ class BinghamMud:
     inputs = ("bit_speed", "flow_rate")
     outputs = ("mud_torque",)
 
-    def __init__(self, yield_torque=200.0, viscous_coefficient=20.0, flow_coefficient=5e3,
-                 smoothing_speed=0.05):
+    def __init__(self, yield_torque=200.0, viscous_coefficient=20.0, flow_coefficient=5e3, smoothing_speed=0.05):
         self.yield_torque = float(yield_torque)
         self.viscous_coefficient = float(viscous_coefficient)
         self.flow_coefficient = float(flow_coefficient)
         self.smoothing_speed = float(smoothing_speed)
-        if min(self.yield_torque, self.viscous_coefficient, self.flow_coefficient) < 0 \
-                or not self.smoothing_speed > 0:
-            raise ValueError("bingham mud: torques and coefficients must be >= 0, "
-                             "smoothing_speed > 0")
+        if min(self.yield_torque, self.viscous_coefficient, self.flow_coefficient) < 0 or not self.smoothing_speed > 0:
+            raise ValueError("bingham mud: torques and coefficients must be >= 0, smoothing_speed > 0")
 
     def torque(self, bit_speed, flow_rate):
         """Mud torque [N.m] at bit speed [rad/s] and flow rate [m3/s]."""
         plastic = self.yield_torque + self.flow_coefficient * flow_rate
-        return plastic * math.tanh(bit_speed / self.smoothing_speed) \
-            + self.viscous_coefficient * bit_speed
+        return plastic * math.tanh(bit_speed / self.smoothing_speed) + self.viscous_coefficient * bit_speed
 
     def reset(self, t0, inputs):
         return {"mud_torque": self.torque(inputs.get("bit_speed", 0.0), inputs.get("flow_rate", 0.0))}
@@ -413,5 +431,9 @@ class BinghamMud:
         return {"mud_torque": self.torque(inputs["bit_speed"], inputs["flow_rate"])}
 
     def parameters(self):
-        return {"yield_torque": self.yield_torque, "viscous_coefficient": self.viscous_coefficient,
-                "flow_coefficient": self.flow_coefficient, "smoothing_speed": self.smoothing_speed}
+        return {
+            "yield_torque": self.yield_torque,
+            "viscous_coefficient": self.viscous_coefficient,
+            "flow_coefficient": self.flow_coefficient,
+            "smoothing_speed": self.smoothing_speed,
+        }

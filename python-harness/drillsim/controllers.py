@@ -18,9 +18,18 @@ from typing import Callable
 
 from . import components as comp
 
-__all__ = ["ControllerType", "CONTROLLERS", "CONTROLLER_TYPES", "SCENARIO_ALIASES",
-           "scenario_keys", "controller_type", "tune", "controller_config",
-           "controller_from_config", "topdrive_fmu_values"]
+__all__ = [
+    "ControllerType",
+    "CONTROLLERS",
+    "CONTROLLER_TYPES",
+    "SCENARIO_ALIASES",
+    "scenario_keys",
+    "controller_type",
+    "tune",
+    "controller_config",
+    "controller_from_config",
+    "topdrive_fmu_values",
+]
 
 
 @dataclass(frozen=True)
@@ -74,8 +83,9 @@ def _tune_soft_torque(p, z, w1, inertia):
 
 def _tune_z_torque(p, z, w1, inertia):
     kp, ki = _stiff_gains(p, z, inertia)
-    return comp.ZTorque(kp, ki, _value(p, "impedance", z), p.get("torque_highpass", 0.2),
-                        p.get("min_speed_fraction", 0.5))
+    return comp.ZTorque(
+        kp, ki, _value(p, "impedance", z), p.get("torque_highpass", 0.2), p.get("min_speed_fraction", 0.5)
+    )
 
 
 def _pi_config(c):
@@ -84,34 +94,58 @@ def _pi_config(c):
 
 def _pi_type(name, keys, tune, fmu_name, in_scenarios=True):
     return ControllerType(
-        name, comp.PIController, keys, in_scenarios, tune, _pi_config,
-        build=lambda config, limit: comp.PIController(config["kp"], config["ki"], name,
-                                                      integral_limit=limit),
-        fmu_values=lambda c: {"controller": fmu_name, "kp": c.kp, "ki": c.ki})
+        name,
+        comp.PIController,
+        keys,
+        in_scenarios,
+        tune,
+        _pi_config,
+        build=lambda config, limit: comp.PIController(config["kp"], config["ki"], name, integral_limit=limit),
+        fmu_values=lambda c: {"controller": fmu_name, "kp": c.kp, "ki": c.ki},
+    )
 
 
 _TYPES = [
     ControllerType("prescribed_speed"),
     ControllerType(
-        "constant_torque", comp.ConstantTorque, ("torque",),
+        "constant_torque",
+        comp.ConstantTorque,
+        ("torque",),
         tune=lambda p, z, w1, inertia: comp.ConstantTorque(p.get("torque", 0.0)),
         config=lambda c: {"torque": c.torque},
         build=lambda config, limit: comp.ConstantTorque(config["torque"]),
-        fmu_values=lambda c: {"controller": "constant_torque", "constant_torque": c.torque}),
-    _pi_type("stiff_pi", ("kp", "ki"),
-             lambda p, z, w1, inertia: comp.PIController(*_stiff_gains(p, z, inertia), "stiff_pi"),
-             "stiff_pi"),
-    _pi_type("soft_torque", ("kp", "ki", "stick_slip_frequency"), _tune_soft_torque,
-             "soft_torque"),
+        fmu_values=lambda c: {"controller": "constant_torque", "constant_torque": c.torque},
+    ),
+    _pi_type(
+        "stiff_pi",
+        ("kp", "ki"),
+        lambda p, z, w1, inertia: comp.PIController(*_stiff_gains(p, z, inertia), "stiff_pi"),
+        "stiff_pi",
+    ),
+    _pi_type("soft_torque", ("kp", "ki", "stick_slip_frequency"), _tune_soft_torque, "soft_torque"),
     ControllerType(
-        "z_torque", comp.ZTorque, ("kp", "ki", "impedance", "torque_highpass", "min_speed_fraction"),
-        tune=_tune_z_torque, config=_pi_config,
+        "z_torque",
+        comp.ZTorque,
+        ("kp", "ki", "impedance", "torque_highpass", "min_speed_fraction"),
+        tune=_tune_z_torque,
+        config=_pi_config,
         build=lambda config, limit: comp.ZTorque(
-            config["kp"], config["ki"], config["impedance"], config["torque_highpass"],
-            config["min_speed_fraction"], integral_limit=limit),
-        fmu_values=lambda c: {"controller": "z_torque", "kp": c.kp, "ki": c.ki,
-                              "impedance": c.z, "torque_highpass": c.torque_highpass,
-                              "min_speed_fraction": c.min_speed_fraction}),
+            config["kp"],
+            config["ki"],
+            config["impedance"],
+            config["torque_highpass"],
+            config["min_speed_fraction"],
+            integral_limit=limit,
+        ),
+        fmu_values=lambda c: {
+            "controller": "z_torque",
+            "kp": c.kp,
+            "ki": c.ki,
+            "impedance": c.z,
+            "torque_highpass": c.torque_highpass,
+            "min_speed_fraction": c.min_speed_fraction,
+        },
+    ),
     # an untuned PI: the TopDrive FMU runs it as its stiff_pi (the same law)
     _pi_type("pi", ("kp", "ki"), None, "stiff_pi", in_scenarios=False),
 ]

@@ -50,11 +50,17 @@ def run_demo(out_dir="out/demo", fmu=None, quiet=False):
     fmu = Path(fmu) if fmu is not None else default_fmu_path()
     out = Path(out_dir)
     result = simulate(DEMO_START_VALUES, STOP_TIME, step_size=STEP_SIZE, fmu=fmu)
-    ix = stick_slip_indices(result["time"], result["bit_speed"], result["surface_speed"],
-                            stuck=result["stuck"], transient=TRANSIENT)
+    ix = stick_slip_indices(
+        result["time"], result["bit_speed"], result["surface_speed"], stuck=result["stuck"], transient=TRANSIENT
+    )
     csv_path = write_csv(result, out / "demo.csv", model_description(fmu))
-    png_path = plot_time_history(result, out / "demo.png", transient=TRANSIENT, indices=ix,
-                                 title="Reference string B, speed mode, 60 RPM from rest")
+    png_path = plot_time_history(
+        result,
+        out / "demo.png",
+        transient=TRANSIENT,
+        indices=ix,
+        title="Reference string B, speed mode, 60 RPM from rest",
+    )
     if not quiet:
         print(format_report(ix, TRANSIENT))
         print(f"wrote {csv_path}")
@@ -98,11 +104,13 @@ def _cmd(args):
 def add_cli(sub):
     """Register ``drillsim demo`` on an argparse subparsers object."""
     import argparse
-    p = sub.add_parser("demo", help=HELP, description=DESCRIPTION,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", metavar="DIR", default="out/demo",
-                   help="output directory, created if missing (default: %(default)s)")
-    p.add_argument("--fmu", metavar="FILE", default=None,
-                   help="FMU to run (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
+
+    p = sub.add_parser("demo", help=HELP, description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument(
+        "--out", metavar="DIR", default="out/demo", help="output directory, created if missing (default: %(default)s)"
+    )
+    p.add_argument(
+        "--fmu", metavar="FILE", default=None, help="FMU to run (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)"
+    )
     p.set_defaults(func=_cmd)
     return p

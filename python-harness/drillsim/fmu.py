@@ -25,9 +25,18 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SimulationError", "SimulationTimeout", "default_fmu_path", "fmu_file",
-           "model_description", "output_names", "resolve_start_values", "simulate", "units",
-           "variable_map"]
+__all__ = [
+    "SimulationError",
+    "SimulationTimeout",
+    "default_fmu_path",
+    "fmu_file",
+    "model_description",
+    "output_names",
+    "resolve_start_values",
+    "simulate",
+    "units",
+    "variable_map",
+]
 
 #: Environment variable that overrides the FMU location.
 FMU_ENV = "DRILLSIM_FMU"
@@ -78,8 +87,7 @@ def fmu_file(fmu=None):
     """The FMU file ``fmu`` (default :func:`default_fmu_path`); FileNotFoundError if missing."""
     path = Path(fmu) if fmu is not None else default_fmu_path()
     if not path.exists():
-        raise FileNotFoundError(
-            f"no FMU at {path} (build it with 'make fmu' or set {FMU_ENV} to an FMU file)")
+        raise FileNotFoundError(f"no FMU at {path} (build it with 'make fmu' or set {FMU_ENV} to an FMU file)")
     return path
 
 
@@ -97,6 +105,7 @@ def model_description(fmu=None):
 @functools.lru_cache(maxsize=8)
 def _read_model_description(path, mtime_ns):
     from fmpy import read_model_description
+
     return read_model_description(path, validate=False)
 
 
@@ -138,8 +147,7 @@ def _enumeration_value(var, value):
         if int(value) in items.values():
             return int(value)
     choices = ", ".join(f"{n} ({v})" for n, v in items.items())
-    raise ValueError(f"{var.name}: unknown {var.declaredType.name} item {value!r}; "
-                     f"choose one of {choices}")
+    raise ValueError(f"{var.name}: unknown {var.declaredType.name} item {value!r}; choose one of {choices}")
 
 
 def resolve_start_values(md, start_values):
@@ -170,8 +178,10 @@ def resolve_start_values(md, start_values):
         if var is None:
             raise _unknown(name, list(variables))
         if var.causality not in _SETTABLE:
-            raise ValueError(f"{name} has causality '{var.causality}' and cannot be given a "
-                             "start value (only parameters and inputs can)")
+            raise ValueError(
+                f"{name} has causality '{var.causality}' and cannot be given a "
+                "start value (only parameters and inputs can)"
+            )
         if var.type == "Enumeration":
             value = _enumeration_value(var, value)
         resolved[name] = value
@@ -188,8 +198,7 @@ def _check_input(md, signals):
     for name in names[1:]:
         var = variables.get(name)
         if var is None:
-            raise _unknown(name, [v.name for v in md.modelVariables if v.causality == "input"],
-                           "input")
+            raise _unknown(name, [v.name for v in md.modelVariables if v.causality == "input"], "input")
         if var.causality != "input":
             raise ValueError(f"input signal {name} has causality '{var.causality}', not 'input'")
 
@@ -208,13 +217,20 @@ def _decimation(step_size, output_interval):
     ratio = output_interval / step_size
     k = int(round(ratio))
     if k < 1 or abs(ratio - k) > 1e-9 * ratio:
-        raise ValueError(f"output_interval ({output_interval} s) must be a whole multiple of "
-                         f"step_size ({step_size} s)")
+        raise ValueError(f"output_interval ({output_interval} s) must be a whole multiple of step_size ({step_size} s)")
     return k
 
 
-def simulate(start_values, stop_time=None, step_size=1e-3, output_interval=None, input=None,
-             fmu=None, outputs=None, start_time=0.0):
+def simulate(
+    start_values,
+    stop_time=None,
+    step_size=1e-3,
+    output_interval=None,
+    input=None,
+    fmu=None,
+    outputs=None,
+    start_time=0.0,
+):
     """Simulate the FMU in Co-Simulation and return FMPy's structured result.
 
     Parameters
@@ -268,6 +284,7 @@ def simulate(start_values, stop_time=None, step_size=1e-3, output_interval=None,
     k = _decimation(step_size, output_interval if output_interval is not None else step_size)
 
     from fmpy import simulate_fmu
+
     log = []
 
     def logger(env, instance, status, category, message):
@@ -277,10 +294,18 @@ def simulate(start_values, stop_time=None, step_size=1e-3, output_interval=None,
             _log.warning("FMU: %s", text)
 
     try:
-        result = simulate_fmu(str(path), start_time=start_time, stop_time=stop_time,
-                              output_interval=step_size, start_values=values, input=input,
-                              output=recorded, fmi_type="CoSimulation", logger=logger,
-                              model_description=md)
+        result = simulate_fmu(
+            str(path),
+            start_time=start_time,
+            stop_time=stop_time,
+            output_interval=step_size,
+            start_values=values,
+            input=input,
+            output=recorded,
+            fmi_type="CoSimulation",
+            logger=logger,
+            model_description=md,
+        )
     except Exception as exc:
         messages = [text for status, text in log if status >= 1] or [text for _, text in log[-5:]]
         detail = ("\n  FMU log: " + "\n  FMU log: ".join(messages)) if messages else ""

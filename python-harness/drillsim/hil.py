@@ -49,8 +49,19 @@ import numpy as np
 
 from .controllers import controller_config, controller_from_config
 
-__all__ = ["HELLO", "READY", "MEASUREMENT", "COMMAND", "BYE", "controller_config",
-           "controller_from_config", "serve_controller", "run_hil", "format_report", "add_cli"]
+__all__ = [
+    "HELLO",
+    "READY",
+    "MEASUREMENT",
+    "COMMAND",
+    "BYE",
+    "controller_config",
+    "controller_from_config",
+    "serve_controller",
+    "run_hil",
+    "format_report",
+    "add_cli",
+]
 
 HELLO, READY, BYE = b"DSHL", b"DSOK", b"DSBY"
 MEASUREMENT = struct.Struct("<4sIdddd")
@@ -66,6 +77,7 @@ _TIMESPEC = struct.Struct("@qq")
 
 
 # ---- the controller side --------------------------------------------------------------
+
 
 def serve_controller(port=0, host="127.0.0.1", once=True, announce=print, make=None):
     """Serve HIL sessions: the example controller process (examples/udp_controller.py).
@@ -90,8 +102,9 @@ def serve_controller(port=0, host="127.0.0.1", once=True, announce=print, make=N
             magic = data[:4]
             if magic == b"DSMS" and controller is not None and n == MEASUREMENT.size:
                 _, k, t, setpoint, speed, torque = MEASUREMENT.unpack(data)
-                out = controller.step(t, step, {"speed_setpoint": setpoint, "surface_speed": speed,
-                                                "surface_torque": torque})
+                out = controller.step(
+                    t, step, {"speed_setpoint": setpoint, "surface_speed": speed, "surface_torque": torque}
+                )
                 sock.sendto(COMMAND.pack(b"DSCM", k, out["torque_command"]), addr)
             elif magic == HELLO:
                 hello = json.loads(data[4:].decode())
@@ -114,6 +127,7 @@ def serve_controller(port=0, host="127.0.0.1", once=True, announce=print, make=N
 
 # ---- the simulator side ---------------------------------------------------------------
 
+
 def _parse_url(url):
     u = urlparse(url)
     if u.scheme != "udp" or not u.hostname or not u.port:
@@ -133,8 +147,7 @@ def _stats_us(x):
     x = np.asarray(x, dtype=float) * 1e6
     if x.size == 0:
         return {"p50": float("nan"), "p99": float("nan"), "max": float("nan")}
-    return {"p50": float(np.percentile(x, 50)), "p99": float(np.percentile(x, 99)),
-            "max": float(np.max(x))}
+    return {"p50": float(np.percentile(x, 50)), "p99": float(np.percentile(x, 99)), "max": float(np.max(x))}
 
 
 def _steal_seconds():
@@ -165,8 +178,9 @@ def _set_realtime(cpu=None, realtime=False):
     return notes
 
 
-def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=None,
-            realtime=False, handshake_timeout=5.0):
+def run_hil(
+    scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=None, realtime=False, handshake_timeout=5.0
+):
     """Run a scenario in real time against a UDP controller.
 
     Parameters
@@ -202,8 +216,7 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
     drive = topdrive.drive
     k_out = max(1, int(round(scenario.output_interval * rate)))
     plan = prepare(built["start_values"], n * h, h, topdrive, built["schedule"], k_out * h, fmu)
-    times, speed_sp, wob_sp, flow = (plan["times"], plan["speed_setpoint"], plan["wob_setpoint"],
-                                     plan["flow_rate"])
+    times, speed_sp, wob_sp, flow = (plan["times"], plan["speed_setpoint"], plan["wob_setpoint"], plan["flow_rate"])
     notes = _set_realtime(cpu, realtime)
 
     host, port = _parse_url(controller_url)
@@ -216,8 +229,9 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
             stamped = True
         except OSError:
             pass
-    notes.append("round trip from kernel arrival stamps" if stamped else
-                 "round trip up to when the simulator reads the reply")
+    notes.append(
+        "round trip from kernel arrival stamps" if stamped else "round trip up to when the simulator reads the reply"
+    )
     slave = FmuInstance.open(plan["start_values"], fmu=fmu)
     try:
         feedback = slave.real_port(["surface_speed", "surface_torque", "bit_speed"])
@@ -229,9 +243,18 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
         torque0 = topdrive.initial_torque(initial)
         d = drive.reset(times[0], {}, torque0)
         mu = mud.reset(times[0], {"bit_speed": wb, "flow_rate": flow[0]})
-        hello = HELLO + json.dumps({"version": PROTOCOL_VERSION, "step": h,
-                                    "controller": controller_config(topdrive.controller),
-                                    "initial_torque": torque0, "initial": initial}).encode()
+        hello = (
+            HELLO
+            + json.dumps(
+                {
+                    "version": PROTOCOL_VERSION,
+                    "step": h,
+                    "controller": controller_config(topdrive.controller),
+                    "initial_torque": torque0,
+                    "initial": initial,
+                }
+            ).encode()
+        )
         peer = _handshake(sock, hello, handshake_timeout)
 
         lateness = np.zeros(n)
@@ -267,9 +290,15 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
                 values[2] = mu["mud_torque"]
                 slave.write(drive_port)
                 if rec.due(k):
-                    rec.take({"speed_setpoint": speed_sp[k], "flow_rate": flow[k],
-                              "torque_command": command, "motor_torque": d["motor_torque"],
-                              "speed_reference": 0.0})
+                    rec.take(
+                        {
+                            "speed_setpoint": speed_sp[k],
+                            "flow_rate": flow[k],
+                            "torque_command": command,
+                            "motor_torque": d["motor_torque"],
+                            "speed_reference": 0.0,
+                        }
+                    )
                 if k == n:
                     break
                 mu = mud.step(t, h, {"bit_speed": wb, "flow_rate": flow[k]})
@@ -290,8 +319,9 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
                     except (socket.timeout, BlockingIOError):
                         break
                     except ConnectionRefusedError:
-                        raise RuntimeError(f"controller at {controller_url} is not running "
-                                           "(connection refused)") from None
+                        raise RuntimeError(
+                            f"controller at {controller_url} is not running (connection refused)"
+                        ) from None
                     if got == COMMAND.size and buffer[:4] == b"DSCM":
                         _, kr, cmd = COMMAND.unpack_from(buffer)
                         if kr == k:
@@ -321,15 +351,31 @@ def run_hil(scenario, controller_url, rate=1000.0, duration=10.0, fmu=None, cpu=
 
     received = ~np.isnan(rtt)
     report = {
-        "result": result, "built": built,
-        "timing": {"lateness": lateness, "rtt": rtt, "pickup": pickup, "work": work,
-                   "missed": missed, "command": applied},
-        "steps": n, "rate": rate, "step": h, "duration": n * h, "peer": peer,
-        "misses": int(missed.sum()), "miss_fraction": float(missed.mean()),
-        "replies_missing": int((~received).sum()), "late_replies": late_replies,
+        "result": result,
+        "built": built,
+        "timing": {
+            "lateness": lateness,
+            "rtt": rtt,
+            "pickup": pickup,
+            "work": work,
+            "missed": missed,
+            "command": applied,
+        },
+        "steps": n,
+        "rate": rate,
+        "step": h,
+        "duration": n * h,
+        "peer": peer,
+        "misses": int(missed.sum()),
+        "miss_fraction": float(missed.mean()),
+        "replies_missing": int((~received).sum()),
+        "late_replies": late_replies,
         "overruns": int((work > h).sum()),
-        "lateness_us": _stats_us(lateness), "rtt_us": _stats_us(rtt[received]),
-        "work_us": _stats_us(work), "pickup_us": _stats_us(pickup[received]), "notes": notes,
+        "lateness_us": _stats_us(lateness),
+        "rtt_us": _stats_us(rtt[received]),
+        "work_us": _stats_us(work),
+        "pickup_us": _stats_us(pickup[received]),
+        "notes": notes,
         "steal_s": None if steal0 is None or steal1 is None else steal1 - steal0,
     }
     first = np.flatnonzero(missed)
@@ -386,8 +432,10 @@ def format_report(r):
         "  (after the simulator's work)",
     ]
     if r.get("steal_s") is not None:
-        lines.append(f"  CPU steal             {1e3 * r['steal_s']:.0f} ms over both CPUs during the run "
-                     "(time the hypervisor ran something else)")
+        lines.append(
+            f"  CPU steal             {1e3 * r['steal_s']:.0f} ms over both CPUs during the run "
+            "(time the hypervisor ran something else)"
+        )
     if r["notes"]:
         lines.append("  scheduling: " + "; ".join(r["notes"]))
     return "\n".join(lines)
@@ -397,20 +445,34 @@ def write_outputs(report, out_dir, fmu=None):
     """Write result.csv and timing.csv of a HIL report into out_dir; return the paths."""
     from .master import result_units
     from .results import write_csv
+
     out = Path(out_dir)
     files = [write_csv(report["result"], out / "result.csv", units=result_units(fmu))]
     tm = report["timing"]
     n = report["steps"]
-    timing = np.empty(n, dtype=[("step", np.int64), ("time", float), ("lateness", float),
-                                ("round_trip", float), ("work", float), ("missed", bool),
-                                ("command", float)])
+    timing = np.empty(
+        n,
+        dtype=[
+            ("step", np.int64),
+            ("time", float),
+            ("lateness", float),
+            ("round_trip", float),
+            ("work", float),
+            ("missed", bool),
+            ("command", float),
+        ],
+    )
     timing["step"] = np.arange(n)
     timing["time"] = np.arange(n) * report["step"]
     timing["lateness"], timing["round_trip"] = tm["lateness"], tm["rtt"]
     timing["work"], timing["missed"], timing["command"] = tm["work"], tm["missed"], tm["command"]
-    files.append(write_csv(timing, out / "timing.csv",
-                           units={"time": "s", "lateness": "s", "round_trip": "s", "work": "s",
-                                  "command": "N.m"}))
+    files.append(
+        write_csv(
+            timing,
+            out / "timing.csv",
+            units={"time": "s", "lateness": "s", "round_trip": "s", "work": "s", "command": "N.m"},
+        )
+    )
     return files
 
 
@@ -463,18 +525,30 @@ than --max-miss of the steps missed their deadline."""
 def _cmd(args):
     from .fmu import default_fmu_path
     from .scenario import load_scenario
+
     scenario = load_scenario(args.scenario)
     fmu = args.fmu or default_fmu_path()
-    report = run_hil(scenario, args.controller, rate=args.rate, duration=args.duration, fmu=fmu,
-                     cpu=args.cpu, realtime=args.realtime, handshake_timeout=args.connect_timeout)
+    report = run_hil(
+        scenario,
+        args.controller,
+        rate=args.rate,
+        duration=args.duration,
+        fmu=fmu,
+        cpu=args.cpu,
+        realtime=args.realtime,
+        handshake_timeout=args.connect_timeout,
+    )
     print(f"scenario {scenario.source}: {scenario.title}")
     print(format_report(report))
     if args.out:
         for f in write_outputs(report, args.out, fmu):
             print(f"wrote {f}")
     if report["miss_fraction"] > args.max_miss:
-        print(f"drillsim hil: {100 * report['miss_fraction']:.3f} % of the steps missed their "
-              f"deadline (allowed {100 * args.max_miss:g} %)", file=sys.stderr)
+        print(
+            f"drillsim hil: {100 * report['miss_fraction']:.3f} % of the steps missed their "
+            f"deadline (allowed {100 * args.max_miss:g} %)",
+            file=sys.stderr,
+        )
         return 3
     return 0
 
@@ -482,27 +556,44 @@ def _cmd(args):
 def add_cli(sub):
     """Register ``drillsim hil`` on an argparse subparsers object."""
     import argparse
-    p = sub.add_parser("hil", help=HELP, description=DESCRIPTION, epilog=EPILOG,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    p = sub.add_parser(
+        "hil", help=HELP, description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file (see 'drillsim run -h')")
-    p.add_argument("--controller", metavar="URL", required=True,
-                   help="the controller process, udp://HOST:PORT")
-    p.add_argument("--rate", metavar="HZ", type=float, default=1000.0,
-                   help="steps per second of wall clock (default: %(default)g)")
-    p.add_argument("--duration", metavar="S", type=float, default=10.0,
-                   help="simulated = wall-clock time [s] (default: %(default)g)")
-    p.add_argument("--out", metavar="DIR", default=None,
-                   help="write DIR/result.csv and DIR/timing.csv")
-    p.add_argument("--max-miss", metavar="FRACTION", type=float, default=0.01,
-                   help="exit 3 if a larger fraction of steps miss (default: %(default)g)")
-    p.add_argument("--connect-timeout", metavar="S", type=float, default=5.0,
-                   help="give up if the controller does not answer HELLO within S seconds "
-                        "(default: %(default)g)")
-    p.add_argument("--cpu", metavar="N", type=int, default=None,
-                   help="pin the simulator to CPU N")
-    p.add_argument("--realtime", action="store_true",
-                   help="ask for SCHED_FIFO scheduling (needs the privilege)")
-    p.add_argument("--fmu", metavar="FILE", default=None,
-                   help="Drillstring FMU (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
+    p.add_argument("--controller", metavar="URL", required=True, help="the controller process, udp://HOST:PORT")
+    p.add_argument(
+        "--rate", metavar="HZ", type=float, default=1000.0, help="steps per second of wall clock (default: %(default)g)"
+    )
+    p.add_argument(
+        "--duration",
+        metavar="S",
+        type=float,
+        default=10.0,
+        help="simulated = wall-clock time [s] (default: %(default)g)",
+    )
+    p.add_argument("--out", metavar="DIR", default=None, help="write DIR/result.csv and DIR/timing.csv")
+    p.add_argument(
+        "--max-miss",
+        metavar="FRACTION",
+        type=float,
+        default=0.01,
+        help="exit 3 if a larger fraction of steps miss (default: %(default)g)",
+    )
+    p.add_argument(
+        "--connect-timeout",
+        metavar="S",
+        type=float,
+        default=5.0,
+        help="give up if the controller does not answer HELLO within S seconds (default: %(default)g)",
+    )
+    p.add_argument("--cpu", metavar="N", type=int, default=None, help="pin the simulator to CPU N")
+    p.add_argument("--realtime", action="store_true", help="ask for SCHED_FIFO scheduling (needs the privilege)")
+    p.add_argument(
+        "--fmu",
+        metavar="FILE",
+        default=None,
+        help="Drillstring FMU (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)",
+    )
     p.set_defaults(func=_cmd)
     return p

@@ -13,8 +13,9 @@ __all__ = ["stick_slip_indices"]
 _trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2 has only trapz
 
 
-def stick_slip_indices(time, bit_speed, surface_speed=None, stuck=None,
-                       transient=0.0, threshold=1e-3, min_slip_speed=None):
+def stick_slip_indices(
+    time, bit_speed, surface_speed=None, stuck=None, transient=0.0, threshold=1e-3, min_slip_speed=None
+):
     """Stick-slip indices of a time history.
 
     Parameters
@@ -90,8 +91,10 @@ def stick_slip_indices(time, bit_speed, surface_speed=None, stuck=None,
     keep = t >= t[0] + transient - 1e-9 * max(abs(span), 1.0)
     t, w = t[keep], w[keep]
     if t.size < 2 or t[-1] <= t[0]:
-        raise ValueError(f"the record after the transient of {transient} s must hold at least "
-                         "two samples spanning a positive duration")
+        raise ValueError(
+            f"the record after the transient of {transient} s must hold at least "
+            "two samples spanning a positive duration"
+        )
     duration = t[-1] - t[0]
 
     if stuck is None:
@@ -142,7 +145,7 @@ def _cycle_onsets(s, w, min_slip_speed):
     speed = np.abs(w)
     counted = [raw[0]]
     for i in raw[1:]:
-        if speed[counted[-1]:i].max() >= min_slip_speed:
+        if speed[counted[-1] : i].max() >= min_slip_speed:
             counted.append(i)
     return np.array(counted)
 
@@ -166,7 +169,7 @@ def _spectral_period(t, w, threshold):
     duration = t[-1] - t[0]
     steps = np.diff(t)
     dt = float(np.median(steps[steps > 0]))
-    n = int(min(np.floor(duration / dt) + 1, 2 ** 20))
+    n = int(min(np.floor(duration / dt) + 1, 2**20))
     if n < 8:
         return float("nan")
     dt = duration / (n - 1)
@@ -183,7 +186,7 @@ def _spectral_period(t, w, threshold):
         return float("nan")
     f = freq[k]
     if k < mag.size - 1 and mag[k - 1] > 0 and mag[k + 1] > 0:
-        a, b, c = np.log(mag[k - 1:k + 2])
+        a, b, c = np.log(mag[k - 1 : k + 2])
         denom = a - 2.0 * b + c
         if denom < 0:
             f += 0.5 * (a - c) / denom * (freq[1] - freq[0])

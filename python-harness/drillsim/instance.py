@@ -44,8 +44,7 @@ class FmuInstance:
     The library is loaded here; :meth:`start` instantiates and initializes.
     """
 
-    def __init__(self, md, unzipdir, name="drillstring", path=None, remove_dir=False,
-                 terminate_on_close=False):
+    def __init__(self, md, unzipdir, name="drillstring", path=None, remove_dir=False, terminate_on_close=False):
         from fmpy import calloc, free
         from fmpy.fmi2 import (
             FMU2Slave,
@@ -75,9 +74,12 @@ class FmuInstance:
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:
-            self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
-                                 modelIdentifier=md.coSimulation.modelIdentifier,
-                                 instanceName=name)
+            self.fmu = FMU2Slave(
+                guid=md.guid,
+                unzipDirectory=self.unzipdir,
+                modelIdentifier=md.coSimulation.modelIdentifier,
+                instanceName=name,
+            )
         except Exception:
             self.close()
             raise
@@ -98,8 +100,7 @@ class FmuInstance:
         path = fmu_file(fmu)
         md = model_description(path)
         values = resolve_start_values(md, start_values)
-        instance = cls(md, extract(str(path)), name=name, path=path, remove_dir=True,
-                       terminate_on_close=True)
+        instance = cls(md, extract(str(path)), name=name, path=path, remove_dir=True, terminate_on_close=True)
         try:
             instance.start(values, start_time)
         except Exception as exc:
@@ -108,8 +109,7 @@ class FmuInstance:
         return instance
 
     # -- the life cycle
-    def start(self, values=None, start_time=0.0, stop_time=None, tolerance=None,
-              logging_on=False, initialize=True):
+    def start(self, values=None, start_time=0.0, stop_time=None, tolerance=None, logging_on=False, initialize=True):
         """fmi2Instantiate, fmi2SetupExperiment, the ``values`` (in their order), and
         with ``initialize`` enter and exit initialization mode."""
         self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
@@ -196,6 +196,7 @@ class FmuInstance:
     def real_port(self, names):
         """(vr array, value array, n) for repeated fmi2GetReal/SetReal of ``names``."""
         from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+
         for n in names:
             if self.variables[n].type != "Real":
                 raise ValueError(f"{n} is not a Real variable")
@@ -204,6 +205,7 @@ class FmuInstance:
 
     def bool_port(self, names):
         from fmpy.fmi2 import fmi2Boolean, fmi2ValueReference
+
         vrs = (fmi2ValueReference * len(names))(*[self.variables[n].valueReference for n in names])
         return vrs, (fmi2Boolean * len(names))(), len(names)
 

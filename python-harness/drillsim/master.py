@@ -28,8 +28,7 @@ from .components import UNITS as SIGNAL_UNITS
 from .fmu import model_description, units
 from .instance import FmuInstance
 
-__all__ = ["Recorder", "prepare", "simulate_system", "initial_values", "result_units",
-           "HARNESS_SIGNALS"]
+__all__ = ["Recorder", "prepare", "simulate_system", "initial_values", "result_units", "HARNESS_SIGNALS"]
 
 #: Harness signals recorded next to the FMU variables.
 HARNESS_SIGNALS = ("speed_setpoint", "flow_rate", "torque_command", "motor_torque", "speed_reference")
@@ -55,14 +54,24 @@ def result_units(fmu=None):
 def _grid(start_time, stop_time, step_size):
     n = int(round((stop_time - start_time) / step_size))
     if n < 1 or abs(start_time + n * step_size - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
-        raise ValueError(f"stop_time - start_time ({stop_time - start_time} s) must be a whole "
-                         f"multiple of the step ({step_size} s)")
+        raise ValueError(
+            f"stop_time - start_time ({stop_time - start_time} s) must be a whole multiple of the step ({step_size} s)"
+        )
     return n, start_time + step_size * np.arange(n + 1)
 
 
-def simulate_system(start_values, stop_time, step_size=1e-3, topdrive=None, mud=None,
-                    schedule=None, output_interval=None, fmu=None, start_time=0.0,
-                    progress=False):
+def simulate_system(
+    start_values,
+    stop_time,
+    step_size=1e-3,
+    topdrive=None,
+    mud=None,
+    schedule=None,
+    output_interval=None,
+    fmu=None,
+    start_time=0.0,
+    progress=False,
+):
     """Run the Drillstring FMU coupled with a top drive and a mud model.
 
     Parameters
@@ -94,8 +103,7 @@ def simulate_system(start_values, stop_time, step_size=1e-3, topdrive=None, mud=
         speed_setpoint [rad/s], flow_rate [m3/s], torque_command, motor_torque
         [N.m], speed_reference [rad/s] (zeros where a component is absent).
     """
-    plan = prepare(start_values, stop_time, step_size, topdrive, schedule, output_interval, fmu,
-                   start_time)
+    plan = prepare(start_values, stop_time, step_size, topdrive, schedule, output_interval, fmu, start_time)
     slave = FmuInstance.open(plan["start_values"], fmu=fmu, start_time=start_time)
     try:
         return _loop(slave, plan, topdrive, mud, progress)
@@ -103,8 +111,9 @@ def simulate_system(start_values, stop_time, step_size=1e-3, topdrive=None, mud=
         slave.close()
 
 
-def prepare(start_values, stop_time, step_size, topdrive=None, schedule=None,
-            output_interval=None, fmu=None, start_time=0.0):
+def prepare(
+    start_values, stop_time, step_size, topdrive=None, schedule=None, output_interval=None, fmu=None, start_time=0.0
+):
     """The plan of a run: FMU start values (torque mode and the drive's inertia and
     damping with a top drive), the time grid and the sampled set points.
 
@@ -119,15 +128,13 @@ def prepare(start_values, stop_time, step_size, topdrive=None, schedule=None,
     if topdrive is not None:
         clash = [k for k in ("drive_mode", "drive_inertia", "drive_damping") if k in start_values]
         if clash:
-            raise ValueError(f"{', '.join(clash)}: set by the drive of the top drive, "
-                             "not as FMU start values")
+            raise ValueError(f"{', '.join(clash)}: set by the drive of the top drive, not as FMU start values")
         start_values.update({"drive_mode": "torque", **topdrive.fmu_parameters()})
     else:
         start_values.setdefault("drive_mode", "speed")
     md = model_description(fmu)
     if schedule is None:
-        defaults = {v.name: float(v.start) for v in md.modelVariables
-                    if v.name in ("drive_speed", "wob_setpoint")}
+        defaults = {v.name: float(v.start) for v in md.modelVariables if v.name in ("drive_speed", "wob_setpoint")}
         speed = float(start_values.get("drive_speed", defaults["drive_speed"]))
         wob = float(start_values.get("wob_setpoint", defaults["wob_setpoint"]))
         schedule = Schedule([], {"rpm": speed * 30.0 / math.pi, "wob": wob, "flow_rate": 0.0})
@@ -137,8 +144,9 @@ def prepare(start_values, stop_time, step_size, topdrive=None, schedule=None,
         ratio = output_interval / step_size
         k_out = int(round(ratio))
         if k_out < 1 or abs(ratio - k_out) > 1e-9 * ratio:
-            raise ValueError(f"output_interval ({output_interval} s) must be a whole multiple of "
-                             f"the step ({step_size} s)")
+            raise ValueError(
+                f"output_interval ({output_interval} s) must be a whole multiple of the step ({step_size} s)"
+            )
     rows = list(range(0, n + 1, k_out))
     if rows[-1] != n:
         rows.append(n)
@@ -155,10 +163,8 @@ class Recorder:
 
     def __init__(self, slave, rows, times):
         md = slave.md
-        self.out_real = [v.name for v in md.modelVariables
-                         if v.causality == "output" and v.type == "Real"]
-        self.out_bool = [v.name for v in md.modelVariables
-                         if v.causality == "output" and v.type == "Boolean"]
+        self.out_real = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+        self.out_bool = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Boolean"]
         self.inputs = [v.name for v in md.modelVariables if v.causality == "input"]
         self.slave = slave
         self.rows = list(rows)
@@ -209,16 +215,19 @@ def _loop(slave, plan, topdrive, mud, progress):
 
     y = slave.read(feedback)
     ws, ts, wb = y[0], y[1], y[2]
-    td = topdrive.reset(times[0], {"speed_setpoint": speed_sp[0], "surface_speed": ws,
-                                   "surface_torque": ts}) if topdrive is not None else None
+    td = (
+        topdrive.reset(times[0], {"speed_setpoint": speed_sp[0], "surface_speed": ws, "surface_torque": ts})
+        if topdrive is not None
+        else None
+    )
     mu = mud.reset(times[0], {"bit_speed": wb, "flow_rate": flow[0]}) if mud is not None else None
 
     bar = None
     if progress:
         from tqdm import tqdm
+
         delay = float(os.environ.get("DRILLSIM_PROGRESS_DELAY", 2.0))
-        bar = tqdm(total=n, unit="step", delay=delay, mininterval=0.5, leave=False,
-                   desc="simulating", unit_scale=True)
+        bar = tqdm(total=n, unit="step", delay=delay, mininterval=0.5, leave=False, desc="simulating", unit_scale=True)
     gc_was_enabled = gc.isenabled()
     gc.disable()  # no collector pauses inside the loop (few objects are made)
     values = drive_port[1]
@@ -233,16 +242,17 @@ def _loop(slave, plan, topdrive, mud, progress):
             if rec.due(k):
                 signals = {"speed_setpoint": speed_sp[k], "flow_rate": flow[k]}
                 if td is not None:
-                    signals.update(torque_command=td["torque_command"],
-                                   motor_torque=td["motor_torque"],
-                                   speed_reference=td["speed_reference"])
+                    signals.update(
+                        torque_command=td["torque_command"],
+                        motor_torque=td["motor_torque"],
+                        speed_reference=td["speed_reference"],
+                    )
                 rec.take(signals)
             if k == n:
                 break
             h = plan["step"]
             if td is not None:
-                td = topdrive.step(t, h, {"speed_setpoint": speed_sp[k], "surface_speed": ws,
-                                          "surface_torque": ts})
+                td = topdrive.step(t, h, {"speed_setpoint": speed_sp[k], "surface_speed": ws, "surface_torque": ts})
             if mu is not None:
                 mu = mud.step(t, h, {"bit_speed": wb, "flow_rate": flow[k]})
             slave.do_step(t, times[k + 1] - t)

@@ -42,10 +42,22 @@ EPILOG = """\
 example:
   drillsim modes python-harness/examples/soft_torque.toml --out out/modes"""
 
-_PARAMS = ["pipe_length", "pipe_od", "pipe_id", "collar_length", "collar_od", "collar_id",
-           "density", "youngs_modulus", "shear_modulus", "bha_inertia"]
-FREQUENCIES = {"torsional": [f"torsional_frequency_{i}" for i in range(1, 6)],
-               "axial": [f"axial_frequency_{i}" for i in range(1, 6)]}
+_PARAMS = [
+    "pipe_length",
+    "pipe_od",
+    "pipe_id",
+    "collar_length",
+    "collar_od",
+    "collar_id",
+    "density",
+    "youngs_modulus",
+    "shear_modulus",
+    "bha_inertia",
+]
+FREQUENCIES = {
+    "torsional": [f"torsional_frequency_{i}" for i in range(1, 6)],
+    "axial": [f"axial_frequency_{i}" for i in range(1, 6)],
+}
 
 
 def line_sections(values, kind="torsional"):
@@ -64,11 +76,17 @@ def line_sections(values, kind="torsional"):
             continue
         od, id_ = values[f"{name}_od"], values[f"{name}_id"]
         if kind == "torsional":
-            prop = math.pi / 32.0 * (od ** 4 - id_ ** 4)
+            prop = math.pi / 32.0 * (od**4 - id_**4)
         else:
-            prop = math.pi / 4.0 * (od ** 2 - id_ ** 2)
-        out.append({"name": name, "length": length, "impedance": prop * math.sqrt(modulus * rho),
-                    "delay": length * math.sqrt(rho / modulus)})
+            prop = math.pi / 4.0 * (od**2 - id_**2)
+        out.append(
+            {
+                "name": name,
+                "length": length,
+                "impedance": prop * math.sqrt(modulus * rho),
+                "delay": length * math.sqrt(rho / modulus),
+            }
+        )
     return out
 
 
@@ -88,8 +106,10 @@ def mode_shape(sections, omega, depth):
         amp[inside] = np.cos(phase) * a0 + np.sin(phase) / wz * t0
         load[inside] = -wz * np.sin(phase) * a0 + np.cos(phase) * t0
         phase_end = omega * s["delay"]
-        a0, t0 = (math.cos(phase_end) * a0 + math.sin(phase_end) / wz * t0,
-                  -wz * math.sin(phase_end) * a0 + math.cos(phase_end) * t0)
+        a0, t0 = (
+            math.cos(phase_end) * a0 + math.sin(phase_end) / wz * t0,
+            -wz * math.sin(phase_end) * a0 + math.cos(phase_end) * t0,
+        )
         top += s["length"]
     return amp, load
 
@@ -103,6 +123,7 @@ def string_modes(scenario, fmu=None, points=400):
     'impedance' (pipe, torsional) and 'travel_time' [s] (torsional, top to bit).
     """
     from .master import initial_values
+
     start = scenario.fmu_start_values()
     names = _PARAMS + FREQUENCIES["torsional"] + FREQUENCIES["axial"]
     v = initial_values(start, names, fmu=fmu)
@@ -119,14 +140,21 @@ def string_modes(scenario, fmu=None, points=400):
                 amp, _ = mode_shape(sections, w, depth)
                 peak = amp[np.argmax(np.abs(amp))]
                 shapes[kind].append((w, amp / peak if peak else amp))
-    return {"values": v, "frequencies": freqs, "depth": depth, "shapes": shapes,
-            "impedance": tors[0]["impedance"], "travel_time": sum(s["delay"] for s in tors)}
+    return {
+        "values": v,
+        "frequencies": freqs,
+        "depth": depth,
+        "shapes": shapes,
+        "impedance": tors[0]["impedance"],
+        "travel_time": sum(s["delay"] for s in tors),
+    }
 
 
 def write_modes(scenario_path, out_dir, fmu=None, quiet=False):
     """Run ``drillsim modes`` on a scenario file; returns the string_modes dict + 'files'."""
     from .plots import plot_mode_shapes
     from .scenario import load_scenario
+
     scenario = load_scenario(scenario_path)
     m = string_modes(scenario, fmu=fmu)
     out = Path(out_dir)
@@ -140,13 +168,20 @@ def write_modes(scenario_path, out_dir, fmu=None, quiet=False):
                 f.write(f"{kind},{i},{w!r},{w / (2 * math.pi)!r},{2 * math.pi / w!r}\n")
     files.append(csv_path)
     if m["shapes"]:
-        files.append(plot_mode_shapes(m["depth"], m["shapes"], out / "mode_shapes.png",
-                                      title=f"{scenario.title}: mode shapes of the {scenario.model}"
-                                      " (top clamped, bit free)"))
+        files.append(
+            plot_mode_shapes(
+                m["depth"],
+                m["shapes"],
+                out / "mode_shapes.png",
+                title=f"{scenario.title}: mode shapes of the {scenario.model} (top clamped, bit free)",
+            )
+        )
     if not quiet:
         print(f"scenario {scenario.source}: {scenario.title} ({scenario.model})")
-        print(f"  pipe torsional impedance Z = {m['impedance']:.2f} N.m.s/rad, "
-              f"travel time top to bit {m['travel_time']:.4f} s")
+        print(
+            f"  pipe torsional impedance Z = {m['impedance']:.2f} N.m.s/rad, "
+            f"travel time top to bit {m['travel_time']:.4f} s"
+        )
         for kind, ws in m["frequencies"].items():
             print(f"{kind} natural frequencies (top clamped, bit free):")
             print(f"  {'mode':>4}  {'omega [rad/s]':>14}  {'f [Hz]':>10}  {'period [s]':>11}")
@@ -168,12 +203,19 @@ def _cmd(args):
 def add_cli(sub):
     """Register ``drillsim modes`` on an argparse subparsers object."""
     import argparse
-    p = sub.add_parser("modes", help=HELP, description=DESCRIPTION, epilog=EPILOG,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    p = sub.add_parser(
+        "modes", help=HELP, description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file (see 'drillsim run -h')")
-    p.add_argument("--out", metavar="DIR", default="out/modes",
-                   help="output directory, created if missing (default: %(default)s)")
-    p.add_argument("--fmu", metavar="FILE", default=None,
-                   help="Drillstring FMU (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
+    p.add_argument(
+        "--out", metavar="DIR", default="out/modes", help="output directory, created if missing (default: %(default)s)"
+    )
+    p.add_argument(
+        "--fmu",
+        metavar="FILE",
+        default=None,
+        help="Drillstring FMU (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)",
+    )
     p.set_defaults(func=_cmd)
     return p

@@ -28,16 +28,17 @@ def _require(result, names):
 
 def _legend_above(ax):
     """Legend in one row above the axes' top right corner, clear of the curves."""
-    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=4, fontsize="small",
-              frameon=False, borderaxespad=0.2)
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=4, fontsize="small", frameon=False, borderaxespad=0.2)
 
 
 def indices_title(ix, transient=0.0):
     """One-line summary of a :func:`stick_slip_indices` dict, for figure titles."""
     period = "no oscillation" if math.isnan(ix["period"]) else f"period {ix['period']:.2f} s"
     after = f" (after {transient:g} s)" if transient else ""
-    return (f"stuck {100 * ix['stuck_fraction']:.1f} %, peak {ix['peak_ratio']:.2f} x Omega0, "
-            f"{period}, severity {ix['severity']:.2f}, UTR {ix['utr']:.2f}{after}")
+    return (
+        f"stuck {100 * ix['stuck_fraction']:.1f} %, peak {ix['peak_ratio']:.2f} x Omega0, "
+        f"{period}, severity {ix['severity']:.2f}, UTR {ix['utr']:.2f}{after}"
+    )
 
 
 def plot_time_history(result, path, transient=0.0, indices=None, title=None):
@@ -74,39 +75,40 @@ def plot_time_history(result, path, transient=0.0, indices=None, title=None):
     has_stuck = "stuck" in result.dtype.names
     stuck = np.asarray(result["stuck"], dtype=bool) if has_stuck else None
     if indices is None:
-        indices = stick_slip_indices(t, result["bit_speed"], result["surface_speed"],
-                                     stuck=stuck, transient=transient)
+        indices = stick_slip_indices(t, result["bit_speed"], result["surface_speed"], stuck=stuck, transient=transient)
 
     names = result.dtype.names
     has_wob = "wob" in names
     fig = Figure(figsize=(11, 9 if has_wob else 7), layout="constrained")
     FigureCanvasAgg(fig)
-    axes = fig.subplots(3 if has_wob else 2, 1, sharex=True,
-                        height_ratios=[3, 3, 1.4] if has_wob else [1, 1])
+    axes = fig.subplots(3 if has_wob else 2, 1, sharex=True, height_ratios=[3, 3, 1.4] if has_wob else [1, 1])
     ax_speed, ax_torque = axes[0], axes[1]
 
     if has_stuck and stuck.any():
-        ax_speed.fill_between(t, 0, 1, where=stuck, step="post", color="tab:red", alpha=0.15,
-                              linewidth=0, transform=ax_speed.get_xaxis_transform(),
-                              label="stuck")
-    ax_speed.plot(t, result["surface_speed"] * RPM_PER_RAD_S, color="tab:blue", lw=1.0,
-                  label="surface speed")
-    ax_speed.plot(t, result["bit_speed"] * RPM_PER_RAD_S, color="tab:orange", lw=0.8,
-                  label="bit speed")
+        ax_speed.fill_between(
+            t,
+            0,
+            1,
+            where=stuck,
+            step="post",
+            color="tab:red",
+            alpha=0.15,
+            linewidth=0,
+            transform=ax_speed.get_xaxis_transform(),
+            label="stuck",
+        )
+    ax_speed.plot(t, result["surface_speed"] * RPM_PER_RAD_S, color="tab:blue", lw=1.0, label="surface speed")
+    ax_speed.plot(t, result["bit_speed"] * RPM_PER_RAD_S, color="tab:orange", lw=0.8, label="bit speed")
     if "speed_setpoint" in names and np.any(result["speed_setpoint"] != 0):
-        ax_speed.plot(t, result["speed_setpoint"] * RPM_PER_RAD_S, color="0.2", lw=0.8, ls="--",
-                      label="set point")
+        ax_speed.plot(t, result["speed_setpoint"] * RPM_PER_RAD_S, color="0.2", lw=0.8, ls="--", label="set point")
     ax_speed.axhline(0.0, color="0.5", lw=0.5)
     ax_speed.set_ylabel("speed [rpm]")
     _legend_above(ax_speed)
 
-    ax_torque.plot(t, result["surface_torque"] * KNM_PER_NM, color="tab:blue", lw=1.0,
-                   label="surface torque")
-    ax_torque.plot(t, result["tob"] * KNM_PER_NM, color="tab:green", lw=0.8,
-                   label="torque on bit")
+    ax_torque.plot(t, result["surface_torque"] * KNM_PER_NM, color="tab:blue", lw=1.0, label="surface torque")
+    ax_torque.plot(t, result["tob"] * KNM_PER_NM, color="tab:green", lw=0.8, label="torque on bit")
     if "drive_torque" in names and np.any(result["drive_torque"] != 0):
-        ax_torque.plot(t, result["drive_torque"] * KNM_PER_NM, color="tab:purple", lw=0.8,
-                       label="drive torque")
+        ax_torque.plot(t, result["drive_torque"] * KNM_PER_NM, color="tab:purple", lw=0.8, label="drive torque")
     ax_torque.set_ylabel("torque [kN.m]")
     _legend_above(ax_torque)
     if has_wob:
@@ -124,8 +126,7 @@ def plot_time_history(result, path, transient=0.0, indices=None, title=None):
         if transient:
             ax.axvline(t[0] + transient, color="0.3", lw=0.8, ls=":")
     ax_speed.set_xlim(t[0], t[-1])
-    fig.suptitle((title or "Drillstring time history") + "\n" + indices_title(indices, transient),
-                 fontsize="medium")
+    fig.suptitle((title or "Drillstring time history") + "\n" + indices_title(indices, transient), fontsize="medium")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
@@ -182,8 +183,7 @@ def plot_mode_shapes(depth, shapes, path, title=None):
     axes = np.atleast_1d(fig.subplots(1, max(len(kinds), 1), sharey=True))
     for ax, kind in zip(axes, kinds):
         for i, (omega, shape) in enumerate(shapes[kind], start=1):
-            ax.plot(shape, depth, lw=1.2,
-                    label=f"mode {i}: {omega:.4g} rad/s ({omega / 2 / math.pi:.4g} Hz)")
+            ax.plot(shape, depth, lw=1.2, label=f"mode {i}: {omega:.4g} rad/s ({omega / 2 / math.pi:.4g} Hz)")
         ax.axvline(0.0, color="0.5", lw=0.5)
         ax.set_xlabel(f"{kind} amplitude [1]")
         ax.set_title(f"{kind} modes", fontsize="medium")

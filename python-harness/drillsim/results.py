@@ -32,6 +32,7 @@ def _units_of(model_description):
     if model_description is None:
         return {"time": "s"}
     from .fmu import model_description as read, units
+
     md = model_description
     if not hasattr(md, "modelVariables"):
         md = read(md)
@@ -66,6 +67,7 @@ def write_csv(result, path, model_description=None, units=None):
         ``path``.
     """
     from pathlib import Path
+
     path = Path(path)
     names = result.dtype.names
     if not names:

@@ -57,21 +57,33 @@ scenario file (TOML, SI units except rpm; every key optional):
   [fmu]         any other FMU parameter by name (e.g. rel_tolerance)
 An unknown key or value is an error naming it and listing the allowed ones."""
 
-EPILOG = SCENARIO_HELP + """
+EPILOG = (
+    SCENARIO_HELP
+    + """
 
 examples:
   drillsim run python-harness/examples/stiff_pi.toml --out out/stiff_pi
   drillsim run python-harness/examples/soft_torque.toml --out out/soft --stop-time 30"""
+)
 
 
 def format_tuning(tuning):
     """Text lines of a scenario's tuning dict (drillsim.scenario.Scenario.build)."""
-    lines = [f"  pipe impedance Z        {tuning['pipe_impedance']:.2f} [N.m.s/rad]",
-             f"  torsional_frequency_1   {tuning['torsional_frequency_1']:.4f} [rad/s]"
-             f"  (f_t {tuning['stick_slip_frequency']:.4f} Hz)"]
-    units = {"kp": "N.m.s/rad", "ki": "N.m/rad", "impedance": "N.m.s/rad", "torque": "N.m",
-             "torque_highpass": "rad/s", "min_speed_fraction": "1", "drive_inertia": "kg.m2",
-             "drive_damping": "N.m.s/rad"}
+    lines = [
+        f"  pipe impedance Z        {tuning['pipe_impedance']:.2f} [N.m.s/rad]",
+        f"  torsional_frequency_1   {tuning['torsional_frequency_1']:.4f} [rad/s]"
+        f"  (f_t {tuning['stick_slip_frequency']:.4f} Hz)",
+    ]
+    units = {
+        "kp": "N.m.s/rad",
+        "ki": "N.m/rad",
+        "impedance": "N.m.s/rad",
+        "torque": "N.m",
+        "torque_highpass": "rad/s",
+        "min_speed_fraction": "1",
+        "drive_inertia": "kg.m2",
+        "drive_damping": "N.m.s/rad",
+    }
     for key, unit in units.items():
         if key in tuning:
             lines.append(f"  {key:<23} {tuning[key]:.6g} [{unit}]")
@@ -81,8 +93,7 @@ def format_tuning(tuning):
     return lines
 
 
-def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, quiet=False,
-             topdrive_fmu=None):
+def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, quiet=False, topdrive_fmu=None):
     """Run a scenario file; write result.csv, time_history.png, phase.png in out_dir.
 
     Returns a dict: 'result', 'indices', 'built', 'files' (list of Path),
@@ -100,23 +111,24 @@ def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, qu
     fmu = Path(fmu) if fmu is not None else default_fmu_path()
     out = Path(out_dir)
     t0 = time.perf_counter()
-    result, built = run_scenario(scenario, fmu=fmu, progress=progress, stop_time=stop_time,
-                                 topdrive_fmu=topdrive_fmu)
+    result, built = run_scenario(scenario, fmu=fmu, progress=progress, stop_time=stop_time, topdrive_fmu=topdrive_fmu)
     elapsed = time.perf_counter() - t0
     t_end = float(result["time"][-1])
     transient = min(scenario.transient, 0.5 * t_end)
-    ix = stick_slip_indices(result["time"], result["bit_speed"], result["surface_speed"],
-                            stuck=result["stuck"], transient=transient)
+    ix = stick_slip_indices(
+        result["time"], result["bit_speed"], result["surface_speed"], stuck=result["stuck"], transient=transient
+    )
     files = [write_csv(result, out / "result.csv", units=result_units(fmu))]
     title = f"{scenario.title}: {scenario.controller_type}, {scenario.model}"
-    files.append(plot_time_history(result, out / "time_history.png", transient=transient,
-                                   indices=ix, title=title))
+    files.append(plot_time_history(result, out / "time_history.png", transient=transient, indices=ix, title=title))
     files.append(plot_phase(result, out / "phase.png", transient=transient, title=title))
     if not quiet:
         print(f"scenario {scenario.source}: {scenario.title}")
         where = "" if topdrive_fmu is None else " (in the TopDrive FMU)"
-        print(f"  controller {scenario.controller_type}{where}, mud {scenario.mud_model}, "
-              f"{t_end:g} s at {scenario.step:g} s steps ({elapsed:.1f} s wall)")
+        print(
+            f"  controller {scenario.controller_type}{where}, mud {scenario.mud_model}, "
+            f"{t_end:g} s at {scenario.step:g} s steps ({elapsed:.1f} s wall)"
+        )
         print("\n".join(format_tuning(built["tuning"])))
         print(format_report(ix, transient))
         for f in files:
@@ -125,27 +137,51 @@ def run_file(scenario_path, out_dir, fmu=None, progress=True, stop_time=None, qu
 
 
 def _cmd(args):
-    run_file(args.scenario, args.out, fmu=args.fmu, progress=not args.no_progress,
-             stop_time=args.stop_time, topdrive_fmu=args.topdrive_fmu)
+    run_file(
+        args.scenario,
+        args.out,
+        fmu=args.fmu,
+        progress=not args.no_progress,
+        stop_time=args.stop_time,
+        topdrive_fmu=args.topdrive_fmu,
+    )
     return 0
 
 
 def add_cli(sub):
     """Register ``drillsim run`` on an argparse subparsers object."""
     import argparse
-    p = sub.add_parser("run", help=HELP, description=DESCRIPTION, epilog=EPILOG,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    p = sub.add_parser(
+        "run", help=HELP, description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
-    p.add_argument("--out", metavar="DIR", default="out/run",
-                   help="output directory, created if missing (default: %(default)s)")
-    p.add_argument("--stop-time", metavar="S", type=float, default=None,
-                   help="override the scenario's stop_time [s] (a whole number of steps)")
-    p.add_argument("--fmu", metavar="FILE", default=None,
-                   help="Drillstring FMU (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
-    p.add_argument("--topdrive-fmu", metavar="FILE", nargs="?", const=True, default=None,
-                   help="run the controller and drive in the TopDrive FMU (FMU-to-FMU coupling) "
-                        "instead of the Python classes; FILE default: $DRILLSIM_TOPDRIVE_FMU or "
-                        "TopDrive.fmu next to the Drillstring FMU")
+    p.add_argument(
+        "--out", metavar="DIR", default="out/run", help="output directory, created if missing (default: %(default)s)"
+    )
+    p.add_argument(
+        "--stop-time",
+        metavar="S",
+        type=float,
+        default=None,
+        help="override the scenario's stop_time [s] (a whole number of steps)",
+    )
+    p.add_argument(
+        "--fmu",
+        metavar="FILE",
+        default=None,
+        help="Drillstring FMU (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)",
+    )
+    p.add_argument(
+        "--topdrive-fmu",
+        metavar="FILE",
+        nargs="?",
+        const=True,
+        default=None,
+        help="run the controller and drive in the TopDrive FMU (FMU-to-FMU coupling) "
+        "instead of the Python classes; FILE default: $DRILLSIM_TOPDRIVE_FMU or "
+        "TopDrive.fmu next to the Drillstring FMU",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd)
     return p

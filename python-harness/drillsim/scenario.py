@@ -54,36 +54,93 @@ from pathlib import Path
 from . import components as comp, controllers
 from .schedule import Schedule
 
-__all__ = ["ScenarioError", "Scenario", "load_scenario", "parse_scenario", "run_scenario",
-           "TOP_KEYS", "STRING_KEYS", "BIT_KEYS", "DRIVE_KEYS", "CONTROLLER_KEYS", "MUD_KEYS",
-           "SCHEDULE_KEYS"]
+__all__ = [
+    "ScenarioError",
+    "Scenario",
+    "load_scenario",
+    "parse_scenario",
+    "run_scenario",
+    "TOP_KEYS",
+    "STRING_KEYS",
+    "BIT_KEYS",
+    "DRIVE_KEYS",
+    "CONTROLLER_KEYS",
+    "MUD_KEYS",
+    "SCHEDULE_KEYS",
+]
 
-TOP_KEYS = ("title", "description", "model", "initial_state", "stop_time", "step",
-            "output_interval", "transient", "string", "bit", "drive", "controller", "mud",
-            "schedule", "fmu")
+TOP_KEYS = (
+    "title",
+    "description",
+    "model",
+    "initial_state",
+    "stop_time",
+    "step",
+    "output_interval",
+    "transient",
+    "string",
+    "bit",
+    "drive",
+    "controller",
+    "mud",
+    "schedule",
+    "fmu",
+)
 MODELS = ("dlpm", "fe", "lumped")
 INITIAL_STATES = ("rest", "steady")
 BIT_LAWS = ("none", "karnopp_stribeck", "tanh_rational")
-STRING_KEYS = ("pipe_length", "pipe_od", "pipe_id", "collar_length", "collar_od", "collar_id",
-               "density", "youngs_modulus", "shear_modulus", "bha_inertia", "bha_damping",
-               "bit_radius")
-BIT_KEYS = ("law", "mu_static", "mu_coulomb", "stribeck_decay", "karnopp_band",
-            "tob_coefficient", "alpha1", "alpha2", "formation_stiffness",
-            "depth_of_cut_amplitude")
-DRIVE_KEYS = ("gear_ratio", "motor_inertia", "table_inertia", "damping", "motor_torque_limit",
-              "motor_torque_rate_limit")
+STRING_KEYS = (
+    "pipe_length",
+    "pipe_od",
+    "pipe_id",
+    "collar_length",
+    "collar_od",
+    "collar_id",
+    "density",
+    "youngs_modulus",
+    "shear_modulus",
+    "bha_inertia",
+    "bha_damping",
+    "bit_radius",
+)
+BIT_KEYS = (
+    "law",
+    "mu_static",
+    "mu_coulomb",
+    "stribeck_decay",
+    "karnopp_band",
+    "tob_coefficient",
+    "alpha1",
+    "alpha2",
+    "formation_stiffness",
+    "depth_of_cut_amplitude",
+)
+DRIVE_KEYS = (
+    "gear_ratio",
+    "motor_inertia",
+    "table_inertia",
+    "damping",
+    "motor_torque_limit",
+    "motor_torque_rate_limit",
+)
 CONTROLLER_KEYS = controllers.scenario_keys()
 CONTROLLER_ALIASES = controllers.SCENARIO_ALIASES
 AUTO_KEYS = ("kp", "ki", "stick_slip_frequency", "impedance")
-MUD_KEYS = {"none": (), "bingham": ("yield_torque", "viscous_coefficient", "flow_coefficient",
-                                    "smoothing_speed")}
+MUD_KEYS = {"none": (), "bingham": ("yield_torque", "viscous_coefficient", "flow_coefficient", "smoothing_speed")}
 SCHEDULE_KEYS = ("time", "rpm", "wob", "flow_rate", "ramp")
 # FMU parameters the scenario sets through its own keys, not through [fmu]
-_MANAGED = {"model": "model", "friction_law": "[bit] law", "initial_state": "initial_state",
-            "drive_mode": "[controller] type", "drive_inertia": "[drive]",
-            "drive_damping": "[drive] damping", "drive_speed": "[[schedule]] rpm",
-            "wob_setpoint": "[[schedule]] wob", "drive_torque": "[controller]",
-            "mud_torque": "[mud]"}
+_MANAGED = {
+    "model": "model",
+    "friction_law": "[bit] law",
+    "initial_state": "initial_state",
+    "drive_mode": "[controller] type",
+    "drive_inertia": "[drive]",
+    "drive_damping": "[drive] damping",
+    "drive_speed": "[[schedule]] rpm",
+    "wob_setpoint": "[[schedule]] wob",
+    "drive_torque": "[controller]",
+    "mud_torque": "[mud]",
+}
 
 
 class ScenarioError(ValueError):
@@ -112,7 +169,7 @@ class _Checker:
         if auto and value == "auto":
             return value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            hint = " or \"auto\"" if auto else ""
+            hint = ' or "auto"' if auto else ""
             self.fail(where, f"{value!r} must be a number{hint}")
         value = float(value)
         if math.isnan(value) or (positive and not value > 0) or (nonnegative and not value >= 0):
@@ -140,26 +197,20 @@ class Scenario:
         self.title = str(data.get("title", Path(source).stem if path else "scenario"))
         self.description = str(data.get("description", ""))
         self.model = c.choice(data.get("model", "dlpm"), MODELS, "model")
-        self.initial_state = c.choice(data.get("initial_state", "rest"), INITIAL_STATES,
-                                      "initial_state")
+        self.initial_state = c.choice(data.get("initial_state", "rest"), INITIAL_STATES, "initial_state")
         self.stop_time = c.number(data.get("stop_time", 60.0), "stop_time", positive=True)
         self.step = c.number(data.get("step", 1e-3), "step", positive=True)
         default_interval = self.step * max(1, round(0.01 / self.step))
-        self.output_interval = c.number(data.get("output_interval", default_interval),
-                                        "output_interval", positive=True)
-        self.transient = c.number(data.get("transient", self.stop_time / 3.0), "transient",
-                                  nonnegative=True)
+        self.output_interval = c.number(data.get("output_interval", default_interval), "output_interval", positive=True)
+        self.transient = c.number(data.get("transient", self.stop_time / 3.0), "transient", nonnegative=True)
         if self.transient >= self.stop_time:
-            c.fail("transient", f"{self.transient} s must be shorter than stop_time "
-                   f"({self.stop_time} s)")
+            c.fail("transient", f"{self.transient} s must be shorter than stop_time ({self.stop_time} s)")
         k = self.output_interval / self.step
         if abs(k - round(k)) > 1e-9 * k or round(k) < 1:
-            c.fail("output_interval", f"{self.output_interval} s must be a whole multiple of "
-                   f"step ({self.step} s)")
+            c.fail("output_interval", f"{self.output_interval} s must be a whole multiple of step ({self.step} s)")
         n = self.stop_time / self.step
         if abs(n - round(n)) > 1e-9 * n:
-            c.fail("stop_time", f"{self.stop_time} s must be a whole multiple of step "
-                   f"({self.step} s)")
+            c.fail("stop_time", f"{self.stop_time} s must be a whole multiple of step ({self.step} s)")
 
         string = data.get("string", {})
         c.keys(string, STRING_KEYS, "[string]")
@@ -173,29 +224,36 @@ class Scenario:
         controller = dict(data.get("controller", {}))
         kind = controller.pop("type", "soft_torque")
         kind = CONTROLLER_ALIASES.get(kind, kind)
-        self.controller_type = c.choice(kind, list(CONTROLLER_KEYS) + list(CONTROLLER_ALIASES),
-                                        "[controller] type")
+        self.controller_type = c.choice(kind, list(CONTROLLER_KEYS) + list(CONTROLLER_ALIASES), "[controller] type")
         allowed = CONTROLLER_KEYS[self.controller_type]
         for key in controller:
             if key not in allowed:
-                c.fail("[controller]", f"unknown key '{key}' for type \"{self.controller_type}\"; "
-                       f"allowed keys: {_allowed(('type',) + allowed)}")
-        self.controller = {k: c.number(v, f"[controller] {k}", auto=k in AUTO_KEYS)
-                           for k, v in controller.items()}
+                c.fail(
+                    "[controller]",
+                    f"unknown key '{key}' for type \"{self.controller_type}\"; "
+                    f"allowed keys: {_allowed(('type',) + allowed)}",
+                )
+        self.controller = {k: c.number(v, f"[controller] {k}", auto=k in AUTO_KEYS) for k, v in controller.items()}
 
         drive = data.get("drive", {})
         c.keys(drive, DRIVE_KEYS, "[drive]")
         if drive and self.controller_type == "prescribed_speed":
-            c.fail("[drive]", "not used: controller type \"prescribed_speed\" is the FMU's speed "
-                   "mode (an ideal drive); remove [drive] or choose another controller type")
+            c.fail(
+                "[drive]",
+                'not used: controller type "prescribed_speed" is the FMU\'s speed '
+                "mode (an ideal drive); remove [drive] or choose another controller type",
+            )
         self.drive = {k: c.number(v, f"[drive] {k}") for k, v in drive.items()}
 
         mud = dict(data.get("mud", {}))
         mud_model = c.choice(mud.pop("model", "none"), list(MUD_KEYS), "[mud] model")
         for key in mud:
             if key not in MUD_KEYS[mud_model]:
-                c.fail("[mud]", f"unknown key '{key}' for model \"{mud_model}\"; allowed keys: "
-                       f"{_allowed(('model',) + MUD_KEYS[mud_model])}")
+                c.fail(
+                    "[mud]",
+                    f"unknown key '{key}' for model \"{mud_model}\"; allowed keys: "
+                    f"{_allowed(('model',) + MUD_KEYS[mud_model])}",
+                )
         self.mud_model = mud_model
         self.mud = {k: c.number(v, f"[mud] {k}") for k, v in mud.items()}
 
@@ -234,8 +292,7 @@ class Scenario:
 
         (The drive parameters and drive_mode are added by the master from the
         top drive.)"""
-        values = {"model": self.model, "friction_law": self.bit_law,
-                  "initial_state": self.initial_state}
+        values = {"model": self.model, "friction_law": self.bit_law, "initial_state": self.initial_state}
         values.update(self.string)
         values.update(self.bit)
         values.update(self.fmu)
@@ -244,8 +301,11 @@ class Scenario:
     def check_against(self, md):
         """Check the [fmu] names against a modelDescription (parameters only)."""
         variables = {v.name: v for v in md.modelVariables}
-        params = sorted(n for n, v in variables.items() if v.causality == "parameter"
-                        and n not in _MANAGED and n not in STRING_KEYS and n not in BIT_KEYS)
+        params = sorted(
+            n
+            for n, v in variables.items()
+            if v.causality == "parameter" and n not in _MANAGED and n not in STRING_KEYS and n not in BIT_KEYS
+        )
         for key in self.fmu:
             v = variables.get(key)
             if v is None or v.causality != "parameter":
@@ -291,26 +351,33 @@ class Scenario:
         v = initial_values(probe, names, fmu=fmu)
         z = comp.pipe_impedance(v["pipe_od"], v["pipe_id"], v["shear_modulus"], v["density"])
         w1 = v["torsional_frequency_1"]
-        tuning = {"pipe_impedance": z, "torsional_frequency_1": w1,
-                  "stick_slip_frequency": w1 / (2 * math.pi)}
+        tuning = {"pipe_impedance": z, "torsional_frequency_1": w1, "stick_slip_frequency": w1 / (2 * math.pi)}
         topdrive = None
         if drive is not None:
-            controller = controllers.tune(self.controller_type, self.controller, z, w1,
-                                          drive.inertia)
+            controller = controllers.tune(self.controller_type, self.controller, z, w1, drive.inertia)
             topdrive = comp.TopDrive(controller, drive)
             f_t = self.controller.get("stick_slip_frequency", "auto")
             f_t = w1 / (2 * math.pi) if f_t == "auto" else f_t
-            tuning.update({"drive_inertia": drive.inertia, "drive_damping": drive.damping,
-                           "stick_slip_frequency": f_t,
-                           "reflection_at_stick_slip_frequency":
-                               topdrive.reflection(2 * math.pi * f_t, z),
-                           **controller.parameters()})
+            tuning.update(
+                {
+                    "drive_inertia": drive.inertia,
+                    "drive_damping": drive.damping,
+                    "stick_slip_frequency": f_t,
+                    "reflection_at_stick_slip_frequency": topdrive.reflection(2 * math.pi * f_t, z),
+                    **controller.parameters(),
+                }
+            )
         if self.mud_model == "bingham":
             mud = comp.BinghamMud(**self.mud)
         else:
             mud = comp.NoMud()
-        return {"topdrive": topdrive, "mud": mud, "schedule": self.schedule_object(md),
-                "start_values": start, "tuning": tuning}
+        return {
+            "topdrive": topdrive,
+            "mud": mud,
+            "schedule": self.schedule_object(md),
+            "start_values": start,
+            "tuning": tuning,
+        }
 
 
 def parse_scenario(text, source="<string>"):
@@ -346,17 +413,25 @@ def run_scenario(scenario, fmu=None, progress=False, stop_time=None, topdrive_fm
     :func:`drillsim.master.simulate_system` and the dict of :meth:`Scenario.build`.
     """
     from .master import simulate_system
+
     built = scenario.build(fmu)
     topdrive = built["topdrive"]
     if topdrive_fmu is not None and topdrive is not None:
         from .topdrive_fmu import FmuTopDrive
+
         topdrive = FmuTopDrive.like(topdrive, fmu=None if topdrive_fmu is True else topdrive_fmu)
     try:
-        result = simulate_system(built["start_values"], stop_time or scenario.stop_time,
-                                 scenario.step, topdrive=topdrive, mud=built["mud"],
-                                 schedule=built["schedule"],
-                                 output_interval=scenario.output_interval, fmu=fmu,
-                                 progress=progress)
+        result = simulate_system(
+            built["start_values"],
+            stop_time or scenario.stop_time,
+            scenario.step,
+            topdrive=topdrive,
+            mud=built["mud"],
+            schedule=built["schedule"],
+            output_interval=scenario.output_interval,
+            fmu=fmu,
+            progress=progress,
+        )
     finally:
         if hasattr(topdrive, "close"):
             topdrive.close()

@@ -20,8 +20,7 @@ __all__ = ["Schedule", "SIGNALS"]
 RAD_S_PER_RPM = math.pi / 30.0
 
 #: schedule key -> (signal name, factor to SI)
-SIGNALS = {"rpm": ("speed_setpoint", RAD_S_PER_RPM), "wob": ("wob_setpoint", 1.0),
-           "flow_rate": ("flow_rate", 1.0)}
+SIGNALS = {"rpm": ("speed_setpoint", RAD_S_PER_RPM), "wob": ("wob_setpoint", 1.0), "flow_rate": ("flow_rate", 1.0)}
 
 
 class Schedule:
@@ -44,16 +43,19 @@ class Schedule:
             t = float(change["time"])
             ramp = float(change.get("ramp", 0.0))
             if not t >= 0 or not ramp >= 0 or not math.isfinite(t + ramp):
-                raise ValueError(f"schedule entry {i + 1}: time = {t} and ramp = {ramp} must be "
-                                 "finite and >= 0")
+                raise ValueError(f"schedule entry {i + 1}: time = {t} and ramp = {ramp} must be finite and >= 0")
             if t < last_time:
-                raise ValueError(f"schedule entry {i + 1}: time = {t} s comes before the previous "
-                                 f"entry's {last_time} s (list the changes in time order)")
+                raise ValueError(
+                    f"schedule entry {i + 1}: time = {t} s comes before the previous "
+                    f"entry's {last_time} s (list the changes in time order)"
+                )
             targets = {k: float(change[k]) for k in SIGNALS if k in change}
             for k in targets:
                 if t < busy_until[k] - 1e-12:
-                    raise ValueError(f"schedule entry {i + 1}: {k} changes at {t} s while the "
-                                     f"previous {k} ramp runs until {busy_until[k]} s")
+                    raise ValueError(
+                        f"schedule entry {i + 1}: {k} changes at {t} s while the "
+                        f"previous {k} ramp runs until {busy_until[k]} s"
+                    )
                 busy_until[k] = t + ramp
             self.changes.append((t, ramp, targets))
             last_time = t
@@ -64,8 +66,7 @@ class Schedule:
         for t0, ramp, targets in self.changes[:index]:
             if key in targets and t >= t0:
                 start = v
-                v = targets[key] if ramp == 0 or t >= t0 + ramp else \
-                    start + (targets[key] - start) * (t - t0) / ramp
+                v = targets[key] if ramp == 0 or t >= t0 + ramp else start + (targets[key] - start) * (t - t0) / ramp
         return v
 
     def sample(self, times, tolerance=1e-9):

@@ -33,8 +33,10 @@ from xml.sax.saxutils import quoteattr
 __all__ = ["write_ssp", "simulate_ssp", "ssp_parameters", "main"]
 
 _SSV = 'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"'
-_NS = ('xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
-       'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" ' + _SSV)
+_NS = (
+    'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
+    'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" ' + _SSV
+)
 _EXPERIMENT = "org.drillsim.experiment"
 
 #: (component, connector, kind, type)
@@ -75,19 +77,23 @@ def ssp_parameters(scenario, fmu=None, topdrive_fmu=None, stop_time=None):
 
     stop_time = stop_time or scenario.stop_time
     if scenario.controller_type == "prescribed_speed":
-        raise ValueError("the SSP couples the TopDrive FMU: controller type prescribed_speed has no "
-                         "top drive")
+        raise ValueError("the SSP couples the TopDrive FMU: controller type prescribed_speed has no top drive")
     if scenario.mud_model != "none":
-        raise ValueError(f"mud model {scenario.mud_model!r} is a Python component; the SSP has "
-                         "only the two FMUs (use [mud] model = \"none\")")
+        raise ValueError(
+            f"mud model {scenario.mud_model!r} is a Python component; the SSP has "
+            'only the two FMUs (use [mud] model = "none")'
+        )
     if scenario.initial_state != "rest":
-        raise ValueError("fmpy's SSP master starts every connection at 0, so the SSP starts from "
-                         "rest (initial_state = \"rest\")")
+        raise ValueError(
+            'fmpy\'s SSP master starts every connection at 0, so the SSP starts from rest (initial_state = "rest")'
+        )
     built = scenario.build(fmu)
     if not built["schedule"].is_constant(stop_time):
-        raise ValueError("fmpy's SSP master hands system inputs to the components one step late, "
-                         "so the SSP carries constant set points only (a schedule without changes "
-                         "after t = 0)")
+        raise ValueError(
+            "fmpy's SSP master hands system inputs to the components one step late, "
+            "so the SSP carries constant set points only (a schedule without changes "
+            "after t = 0)"
+        )
     topdrive = built["topdrive"]
     td_path = Path(topdrive_fmu) if topdrive_fmu is not None else default_topdrive_path()
     td = fmu_parameters(topdrive, initial_torque=0.0)
@@ -95,19 +101,31 @@ def ssp_parameters(scenario, fmu=None, topdrive_fmu=None, stop_time=None):
     td["speed_setpoint"] = sp["speed_setpoint"]
     # the referred inertia as the TopDrive FMU computes it, for the Drillstring
     inertia = FmuTopDrive(td, topdrive.drive.damping, fmu=td_path).inertia
-    plan = prepare(built["start_values"], scenario.step * round(stop_time / scenario.step),
-                   scenario.step, topdrive, built["schedule"], None, fmu)
+    plan = prepare(
+        built["start_values"],
+        scenario.step * round(stop_time / scenario.step),
+        scenario.step,
+        topdrive,
+        built["schedule"],
+        None,
+        fmu,
+    )
     ds = dict(plan["start_values"])
     ds["drive_inertia"] = inertia
-    return {"Drillstring": resolve_start_values(model_description(fmu), ds),
-            "TopDrive": resolve_start_values(model_description(td_path), td),
-            "built": built, "topdrive_fmu": td_path}
+    return {
+        "Drillstring": resolve_start_values(model_description(fmu), ds),
+        "TopDrive": resolve_start_values(model_description(td_path), td),
+        "built": built,
+        "topdrive_fmu": td_path,
+    }
 
 
 def _ssv(params, md_by_component):
-    out = ['<?xml version="1.0" encoding="UTF-8"?>',
-           f'<ssv:ParameterSet {_SSV} version="1.0" name="parameters">',
-           "  <ssv:Parameters>"]
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<ssv:ParameterSet {_SSV} version="1.0" name="parameters">',
+        "  <ssv:Parameters>",
+    ]
     for component, values in params.items():
         variables = {v.name: v for v in md_by_component[component].modelVariables}
         for name, value in values.items():
@@ -124,28 +142,32 @@ def _ssv(params, md_by_component):
 
 
 def _ssd(title, stop_time, step):
-    out = ['<?xml version="1.0" encoding="UTF-8"?>',
-           f'<ssd:SystemStructureDescription {_NS} version="1.0" name="drilling_system">',
-           f'  <ssd:System name="drilling_system" description={quoteattr(title)}>',
-           "    <ssd:ParameterBindings>",
-           '      <ssd:ParameterBinding source="resources/parameters.ssv"/>',
-           "    </ssd:ParameterBindings>",
-           "    <ssd:Elements>"]
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<ssd:SystemStructureDescription {_NS} version="1.0" name="drilling_system">',
+        f'  <ssd:System name="drilling_system" description={quoteattr(title)}>',
+        "    <ssd:ParameterBindings>",
+        '      <ssd:ParameterBinding source="resources/parameters.ssv"/>',
+        "    </ssd:ParameterBindings>",
+        "    <ssd:Elements>",
+    ]
     for component in ("TopDrive", "Drillstring"):
-        out.append(f'      <ssd:Component name="{component}" type="application/x-fmu-sharedlibrary" '
-                   f'source="resources/{component}.fmu">')
+        out.append(
+            f'      <ssd:Component name="{component}" type="application/x-fmu-sharedlibrary" '
+            f'source="resources/{component}.fmu">'
+        )
         out.append("        <ssd:Connectors>")
         for c, name, kind, vtype in CONNECTORS:
             if c == component:
-                out.append(f'          <ssd:Connector name="{name}" kind="{kind}"><ssc:{vtype}/>'
-                           "</ssd:Connector>")
+                out.append(f'          <ssd:Connector name="{name}" kind="{kind}"><ssc:{vtype}/></ssd:Connector>')
         out.append("        </ssd:Connectors>")
         out.append("      </ssd:Component>")
     out.append("    </ssd:Elements>")
     out.append("    <ssd:Connections>")
     for (a, ac), (b, bc) in CONNECTIONS:
-        out.append(f'      <ssd:Connection startElement="{a}" startConnector="{ac}" '
-                   f'endElement="{b}" endConnector="{bc}"/>')
+        out.append(
+            f'      <ssd:Connection startElement="{a}" startConnector="{ac}" endElement="{b}" endConnector="{bc}"/>'
+        )
     out.append("    </ssd:Connections>")
     out.append("  </ssd:System>")
     out.append(f'  <ssd:DefaultExperiment startTime="0.0" stopTime="{float(stop_time)!r}"/>')
@@ -166,6 +188,7 @@ def write_ssp(scenario, path, fmu=None, topdrive_fmu=None, stop_time=None):
     :func:`drillsim.topdrive_fmu.default_topdrive_path`).
     """
     from .fmu import fmu_file, model_description
+
     p = ssp_parameters(scenario, fmu, topdrive_fmu, stop_time)
     ds_path, td_path = fmu_file(fmu), fmu_file(p["topdrive_fmu"])
     mds = {"Drillstring": model_description(ds_path), "TopDrive": model_description(td_path)}
@@ -174,9 +197,14 @@ def write_ssp(scenario, path, fmu=None, topdrive_fmu=None, stop_time=None):
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-        z.writestr("SystemStructure.ssd", _ssd(f"{scenario.title} (drillsim scenario "
-                                               f"{Path(scenario.source).name})",
-                                               stop_time or scenario.stop_time, scenario.step))
+        z.writestr(
+            "SystemStructure.ssd",
+            _ssd(
+                f"{scenario.title} (drillsim scenario {Path(scenario.source).name})",
+                stop_time or scenario.stop_time,
+                scenario.step,
+            ),
+        )
         z.writestr("resources/parameters.ssv", _ssv(params, mds))
         z.write(ds_path, "resources/Drillstring.fmu")
         z.write(td_path, "resources/TopDrive.fmu")
@@ -186,6 +214,7 @@ def write_ssp(scenario, path, fmu=None, topdrive_fmu=None, stop_time=None):
 
 def _step_of(path):
     from lxml import etree
+
     with zipfile.ZipFile(path) as z:
         root = etree.fromstring(z.read("SystemStructure.ssd"))
     step = None
@@ -207,6 +236,7 @@ def simulate_ssp(path, stop_time=None, step_size=None):
     """
     from fmpy.ssp.simulation import simulate_ssp as fmpy_simulate_ssp
     from fmpy.ssp.ssd import read_ssd
+
     path = str(path)
     step, stop = _step_of(path)
     step = step_size or step or 1e-3
@@ -224,12 +254,14 @@ def simulate_ssp(path, stop_time=None, step_size=None):
 def main(argv=None):
     """``python -m drillsim.ssp SCENARIO.toml OUT.ssp``: write the SSP of a scenario."""
     from .scenario import load_scenario
+
     p = argparse.ArgumentParser(prog="python -m drillsim.ssp", description=main.__doc__)
     p.add_argument("scenario", help="scenario file (a constant operating point from rest, no mud)")
     p.add_argument("output", help="the .ssp to write")
     p.add_argument("--fmu", default=None, help="Drillstring FMU (default: dist/Drillstring.fmu)")
-    p.add_argument("--topdrive-fmu", default=None,
-                   help="TopDrive FMU (default: TopDrive.fmu next to the Drillstring FMU)")
+    p.add_argument(
+        "--topdrive-fmu", default=None, help="TopDrive FMU (default: TopDrive.fmu next to the Drillstring FMU)"
+    )
     args = p.parse_args(argv)
     fmu = args.fmu
     td = args.topdrive_fmu

@@ -21,6 +21,7 @@ TOPDRIVE_ENV = "DRILLSIM_TOPDRIVE_FMU"
 def default_topdrive_path():
     """``$DRILLSIM_TOPDRIVE_FMU``, else TopDrive.fmu next to the Drillstring FMU."""
     from .fmu import default_fmu_path
+
     env = os.environ.get(TOPDRIVE_ENV)
     if env:
         return Path(env).expanduser()
@@ -34,10 +35,14 @@ def fmu_parameters(topdrive, initial_torque=0.0):
     (the FMU has no 'balance the string' start; from rest it is 0).
     """
     c, d = topdrive.controller, topdrive.drive
-    values = {"gear_ratio": d.gear_ratio, "motor_inertia": d.motor_inertia,
-              "table_inertia": d.table_inertia, "motor_torque_limit": d.motor_torque_limit,
-              "motor_torque_rate_limit": d.motor_torque_rate_limit,
-              "initial_torque": d.initial_torque if d.initial_torque is not None else initial_torque}
+    values = {
+        "gear_ratio": d.gear_ratio,
+        "motor_inertia": d.motor_inertia,
+        "table_inertia": d.table_inertia,
+        "motor_torque_limit": d.motor_torque_limit,
+        "motor_torque_rate_limit": d.motor_torque_rate_limit,
+        "initial_torque": d.initial_torque if d.initial_torque is not None else initial_torque,
+    }
     values.update(topdrive_fmu_values(c))
     return values
 
@@ -63,6 +68,7 @@ class FmuTopDrive:
 
     def __init__(self, parameters, damping, fmu=None):
         from .master import initial_values
+
         self.parameters = dict(parameters)
         self.damping = float(damping)
         self.path = Path(fmu) if fmu is not None else default_topdrive_path()
@@ -80,6 +86,7 @@ class FmuTopDrive:
 
     def reset(self, t0, inputs):
         from .instance import FmuInstance
+
         self.close()
         start = dict(self.parameters)
         start.update({k: inputs[k] for k in self.inputs if k in inputs})

@@ -30,15 +30,18 @@ from drillsim.hil import serve_controller  # noqa: E402
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: %(default)s)")
-    p.add_argument("--port", type=int, default=47000,
-                   help="UDP port (default: %(default)s; 0 = any free port, printed)")
+    p.add_argument(
+        "--port", type=int, default=47000, help="UDP port (default: %(default)s; 0 = any free port, printed)"
+    )
     p.add_argument("--once", action="store_true", help="exit after the first session")
     p.add_argument("--cpu", type=int, default=None, help="pin this process to CPU N")
-    p.add_argument("--realtime", action="store_true",
-                   help="ask for SCHED_FIFO scheduling (needs the privilege; else a note on stderr)")
+    p.add_argument(
+        "--realtime",
+        action="store_true",
+        help="ask for SCHED_FIFO scheduling (needs the privilege; else a note on stderr)",
+    )
     args = p.parse_args(argv)
     if args.cpu is not None:
         os.sched_setaffinity(0, {args.cpu})
@@ -46,8 +49,7 @@ def main(argv=None):
         try:
             os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(50))
         except (OSError, AttributeError) as exc:
-            print(f"udp_controller: no SCHED_FIFO ({exc}); running at normal priority",
-                  file=sys.stderr)
+            print(f"udp_controller: no SCHED_FIFO ({exc}); running at normal priority", file=sys.stderr)
     try:
         serve_controller(args.port, args.host, once=args.once)
     except KeyboardInterrupt:

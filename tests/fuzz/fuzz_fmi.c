@@ -47,8 +47,31 @@ static double raw_double(Bytes *b)
 }
 
 static const double HOSTILE[] = {
-    0.0, -0.0, 1.0, -1.0, 0.5, 2.0, 1e-3, 1e-6, 1e-12, 5e-324, 2.2250738585072014e-308, 1e-300, 1e300, 1e308,
-    -1e308, 1.7976931348623157e308, 1e6, -1e6, 1e4, 100.0, 6.283185307179586, 97347.0, 0.13, 0.127, 2000.0,
+    0.0,
+    -0.0,
+    1.0,
+    -1.0,
+    0.5,
+    2.0,
+    1e-3,
+    1e-6,
+    1e-12,
+    5e-324,
+    2.2250738585072014e-308,
+    1e-300,
+    1e300,
+    1e308,
+    -1e308,
+    1.7976931348623157e308,
+    1e6,
+    -1e6,
+    1e4,
+    100.0,
+    6.283185307179586,
+    97347.0,
+    0.13,
+    0.127,
+    2000.0,
 };
 
 static double value(Bytes *b, const VariableInfo *v)
@@ -73,10 +96,10 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     va_end(args);
 }
 
-static const char *URIS[] = {NULL, "file:///tmp/fuzz%20resources", "http://x/y", "file:/", "file:///%zz",
-                             "file://localhost/tmp/a%2Fb/"};
-static const char *CATEGORIES[] = {"logStatusError", "logStatusWarning", "logEvents", "logSolver", "logCalls",
-                                   "logEverything", ""};
+static const char *URIS[] = {NULL,          "file:///tmp/fuzz%20resources", "http://x/y", "file:/",
+                             "file:///%zz", "file://localhost/tmp/a%2Fb/"};
+static const char *CATEGORIES[] = {"logStatusError", "logStatusWarning", "logEvents", "logSolver",
+                                   "logCalls",       "logEverything",    ""};
 static const double STEPS[] = {1e-3, 1e-3, 1e-3, 0.05, 2e-2, 1e-6, 1e-16, 3e-16, 0.0, -1e-3, NAN, 1e-9, 0.0137};
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -112,8 +135,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             unsigned f = byte(&b);
             double start = f & 2 ? HOSTILE[byte(&b) % 25] : 0.0;
             if (f & 4) start = NAN;
-            if (fmi2SetupExperiment(x, f & 1, HOSTILE[byte(&b) % 25], start, fmi2False, 0.0) == fmi2OK)
-                t[k] = start;
+            if (fmi2SetupExperiment(x, f & 1, HOSTILE[byte(&b) % 25], start, fmi2False, 0.0) == fmi2OK) t[k] = start;
             break;
         }
         case 3: fmi2EnterInitializationMode(x); break;

@@ -24,8 +24,18 @@ def test_each_command_has_a_manual_style_help(command):
 
 def test_run_help_documents_the_scenario_format():
     text = drillsim("run", "--help", check=True).stdout
-    for word in ("[string]", "[bit]", "[drive]", "[controller]", "[mud]", "[[schedule]]",
-                 "soft_torque", "z_torque", "result.csv", "phase.png"):
+    for word in (
+        "[string]",
+        "[bit]",
+        "[drive]",
+        "[controller]",
+        "[mud]",
+        "[[schedule]]",
+        "soft_torque",
+        "z_torque",
+        "result.csv",
+        "phase.png",
+    ):
         assert word in text, word
 
 

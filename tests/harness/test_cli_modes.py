@@ -51,19 +51,24 @@ bha_inertia = 50.0
 """)
     m = string_modes(sc, points=20001)
     v, depth = m["values"], m["depth"]
-    jp = np.where(depth <= v["pipe_length"],
-                  math.pi / 32 * (v["pipe_od"] ** 4 - v["pipe_id"] ** 4),
-                  math.pi / 32 * (v["collar_od"] ** 4 - v["collar_id"] ** 4))
+    jp = np.where(
+        depth <= v["pipe_length"],
+        math.pi / 32 * (v["pipe_od"] ** 4 - v["pipe_id"] ** 4),
+        math.pi / 32 * (v["collar_od"] ** 4 - v["collar_id"] ** 4),
+    )
     shapes = [s for _, s in m["shapes"]["torsional"]]
     assert len(shapes) == 5
-    gram = np.array([[np.trapezoid(v["density"] * jp * a * b, depth) + v["bha_inertia"] * a[-1] * b[-1]
-                      for b in shapes] for a in shapes])
+    gram = np.array(
+        [
+            [np.trapezoid(v["density"] * jp * a * b, depth) + v["bha_inertia"] * a[-1] * b[-1] for b in shapes]
+            for a in shapes
+        ]
+    )
     off = gram - np.diag(np.diag(gram))
     assert np.max(np.abs(off)) < 1e-4 * np.min(np.diag(gram))
     # and the frequencies are the closed form's for the same string
     params = {k: v[k] for k in ("pipe_length", "pipe_id", "collar_length", "bha_inertia")}
-    assert np.allclose(m["frequencies"]["torsional"], closed_form.torsional_frequencies(params),
-                       rtol=1e-9)
+    assert np.allclose(m["frequencies"]["torsional"], closed_form.torsional_frequencies(params), rtol=1e-9)
 
 
 def test_mode_shape_meets_the_bottom_boundary_condition_at_the_fmu_frequencies():
@@ -73,5 +78,4 @@ def test_mode_shape_meets_the_bottom_boundary_condition_at_the_fmu_frequencies()
     for w in m["frequencies"]["torsional"]:
         amp, load = mode_shape(sections, w, [0.0, m["depth"][-1]])
         assert amp[0] == 0.0
-        assert load[-1] == pytest.approx(w * w * m["values"]["bha_inertia"] * amp[-1],
-                                         abs=1e-7 * abs(load[0]))
+        assert load[-1] == pytest.approx(w * w * m["values"]["bha_inertia"] * amp[-1], abs=1e-7 * abs(load[0]))

@@ -34,8 +34,7 @@ tolerance = {tolerance}
 
 
 @pytest.mark.parametrize("threshold", [1.0, 57.3, 123.456, 250.0, 399.0])
-def test_bisection_ends_within_half_a_tolerance_of_a_known_threshold(monkeypatch, tmp_path,
-                                                                     threshold):
+def test_bisection_ends_within_half_a_tolerance_of_a_known_threshold(monkeypatch, tmp_path, threshold):
     """With a stand-in 'sticks' that switches at a known speed, the critical speed is within
     tolerance/2 of it after 2 + ceil(log2((high - low) / tolerance)) runs (the bisection
     count); thresholds outside [low, high] give below_range / above_range."""
@@ -47,8 +46,7 @@ def test_bisection_ends_within_half_a_tolerance_of_a_known_threshold(monkeypatch
         return value < threshold * (1 + overrides["stribeck_decay"])
 
     monkeypatch.setattr(cs, "sticks", fake_sticks)
-    s = cs.run_critical_speed(spec, tmp_path, package(), ExecutorSpec(workers=0),
-                              progress=False, plots=False)
+    s = cs.run_critical_speed(spec, tmp_path, package(), ExecutorSpec(workers=0), progress=False, plots=False)
     with open(s["csv"], newline="") as f:
         body = list(csv.DictReader(f))
     assert len(body) == 3
@@ -73,15 +71,16 @@ def _window_study(scan):
 
 def _window_sticks(calls):
     """A stand-in 'sticks': sticking below 50 rpm and again in (120, 200) rpm."""
+
     def fake_sticks(package, base, overrides, settings, value):
         calls.append(value)
         return value < 50.0 or 120.0 < value < 200.0
+
     return fake_sticks
 
 
 def _run_rows(spec, tmp_path):
-    s = cs.run_critical_speed(spec, tmp_path, package(), ExecutorSpec(workers=0),
-                              progress=False, plots=False)
+    s = cs.run_critical_speed(spec, tmp_path, package(), ExecutorSpec(workers=0), progress=False, plots=False)
     with open(s["csv"], newline="") as f:
         return list(csv.DictReader(f))
 
@@ -128,13 +127,14 @@ def test_a_bad_scan_is_refused_by_name(scan):
 def small_study(tmp_path_factory):
     """examples/sweeps/critical_speed_small.toml through the CLI on two local workers."""
     out = tmp_path_factory.mktemp("critical")
-    done = drillsim("critical-speed", SMALL_STUDY, "--out", out, "--workers", "2",
-                    "--no-progress")
+    done = drillsim("critical-speed", SMALL_STUDY, "--out", out, "--workers", "2", "--no-progress")
     assert done.returncode == 0, done.stderr
     with open(out / "critical_speed.csv", newline="") as f:
         body = list(csv.DictReader(f))
-    crit = {(float(r["stribeck_decay [s/rad]"]), float(r["wob_setpoint [kN]"])):
-            float(r["critical_speed [rpm]"]) for r in body}
+    crit = {
+        (float(r["stribeck_decay [s/rad]"]), float(r["wob_setpoint [kN]"])): float(r["critical_speed [rpm]"])
+        for r in body
+    }
     print(done.stdout)
     return out, body, crit
 
@@ -159,17 +159,23 @@ def test_critical_speed_bracket_holds_in_independent_fmpy_runs(small_study):
     still sticks 60-90 s after the start at the bracket's lower end and never does at its
     upper end; the bracket is at most the stated 4 rpm wide."""
     _, body, _ = small_study
-    row = next(r for r in body if r["stribeck_decay [s/rad]"] == "2.0"
-               and r["wob_setpoint [kN]"] == "150.0")
+    row = next(r for r in body if r["stribeck_decay [s/rad]"] == "2.0" and r["wob_setpoint [kN]"] == "150.0")
     lo, hi = float(row["highest_sticking [rpm]"]), float(row["lowest_smooth [rpm]"])
     assert 0 < hi - lo <= 4.0
 
     def stuck_fraction(rpm):
-        r = simulate({"initial_state": "rest", "drive_speed": (rpm, "rpm"),
-                      "stribeck_decay": 2.0, "wob_setpoint": (150.0, "kN")}, 90.0,
-                     step_size=0.002, outputs=["bit_speed", "stuck"])
-        return stick_slip_indices(r["time"], r["bit_speed"], stuck=r["stuck"],
-                                  transient=60.0)["stuck_fraction"]
+        r = simulate(
+            {
+                "initial_state": "rest",
+                "drive_speed": (rpm, "rpm"),
+                "stribeck_decay": 2.0,
+                "wob_setpoint": (150.0, "kN"),
+            },
+            90.0,
+            step_size=0.002,
+            outputs=["bit_speed", "stuck"],
+        )
+        return stick_slip_indices(r["time"], r["bit_speed"], stuck=r["stuck"], transient=60.0)["stuck_fraction"]
 
     assert stuck_fraction(lo) > 0
     assert stuck_fraction(hi) == 0
@@ -179,7 +185,6 @@ def test_critical_speed_writes_interaction_and_surface_plots(small_study):
     """The CLI draws the Fig. 8-style interaction plot and the Figs. 9-12-style surface
     (decay factor x WOB) as non-trivial PNGs."""
     out, _, _ = small_study
-    for name in ("critical_speed_interaction.png",
-                 "critical_speed_surface_stribeck_decay_wob_setpoint.png"):
+    for name in ("critical_speed_interaction.png", "critical_speed_surface_stribeck_decay_wob_setpoint.png"):
         data = (out / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000

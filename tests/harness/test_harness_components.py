@@ -40,8 +40,10 @@ def test_pi_command_is_kp_error_plus_the_forward_euler_integral():
     pi = c.PIController(kp=100.0, ki=50.0)
     pi.reset(0.0, {"speed_setpoint": 2.0}, initial_torque=10.0)
     errors = [2.0 - w for w in (0.0, 0.5, 1.0, 1.5)]
-    out = [pi.step(0.0, 0.1, {"speed_setpoint": 2.0, "surface_speed": w, "surface_torque": 0.0})
-           ["torque_command"] for w in (0.0, 0.5, 1.0, 1.5)]
+    out = [
+        pi.step(0.0, 0.1, {"speed_setpoint": 2.0, "surface_speed": w, "surface_torque": 0.0})["torque_command"]
+        for w in (0.0, 0.5, 1.0, 1.5)
+    ]
     integral = 10.0
     for e, u in zip(errors, out):
         assert u == pytest.approx(100.0 * e + integral)
@@ -54,8 +56,10 @@ def test_z_torque_reference_drops_by_the_highpassed_torque_over_the_impedance():
     z = c.ZTorque(kp=0.0, ki=0.0, impedance=500.0, torque_highpass=0.5, min_speed_fraction=0.0)
     z.reset(0.0, {"surface_torque": 0.0}, 0.0)
     dt = 1e-3
-    refs = [z.step(k * dt, dt, {"speed_setpoint": 6.0, "surface_speed": 6.0,
-                                "surface_torque": 1000.0})["speed_reference"] for k in range(2001)]
+    refs = [
+        z.step(k * dt, dt, {"speed_setpoint": 6.0, "surface_speed": 6.0, "surface_torque": 1000.0})["speed_reference"]
+        for k in range(2001)
+    ]
     assert refs[0] == pytest.approx(6.0 - 2.0)
     assert refs[2000] == pytest.approx(6.0 - 2.0 * math.exp(-0.5 * 2.0), abs=2e-3)
 
@@ -71,13 +75,13 @@ def test_impedance_rules_follow_the_physics_notes():
     """Z = J_p sqrt(G rho) for reference string B's pipe (J_p = pi/32 (od^4 - id^4));
     SoftTorque: kp = Z, ki = (2 pi f)^2 J; stiff PI: kp = 30 Z."""
     z = c.pipe_impedance(0.127, 0.10861, 76.923e9, 7850.0)
-    jp = math.pi / 32 * (0.127 ** 4 - 0.10861 ** 4)
+    jp = math.pi / 32 * (0.127**4 - 0.10861**4)
     assert z == pytest.approx(jp * math.sqrt(76.923e9 * 7850.0))
     assert 280 < z < 300
     kp, ki = c.soft_torque_gains(z, 930.0, 0.14)
     assert kp == z and ki == pytest.approx((2 * math.pi * 0.14) ** 2 * 930.0)
     kp, ki = c.stiff_pi_gains(z, 930.0)
-    assert kp == pytest.approx(30 * z) and ki == pytest.approx(kp ** 2 / (4 * 930.0))
+    assert kp == pytest.approx(30 * z) and ki == pytest.approx(kp**2 / (4 * 930.0))
 
 
 def test_soft_torque_is_a_pure_damper_at_its_tuning_frequency():
@@ -91,17 +95,17 @@ def test_soft_torque_is_a_pure_damper_at_its_tuning_frequency():
 
 
 def test_bingham_mud_torque_is_the_smoothed_plastic_plus_viscous_drag():
-    mud = c.BinghamMud(yield_torque=300.0, viscous_coefficient=40.0, flow_coefficient=1e4,
-                       smoothing_speed=0.1)
+    mud = c.BinghamMud(yield_torque=300.0, viscous_coefficient=40.0, flow_coefficient=1e4, smoothing_speed=0.1)
     for w, q in ((5.0, 0.03), (-2.0, 0.0), (0.0, 0.05), (0.05, 0.02)):
         expected = (300.0 + 1e4 * q) * math.tanh(w / 0.1) + 40.0 * w
-        assert mud.step(0.0, 1e-3, {"bit_speed": w, "flow_rate": q})["mud_torque"] == \
-            pytest.approx(expected)
+        assert mud.step(0.0, 1e-3, {"bit_speed": w, "flow_rate": q})["mud_torque"] == pytest.approx(expected)
 
 
 def test_schedule_steps_and_ramps_are_piecewise_linear():
-    s = Schedule([{"time": 0.0, "rpm": 60.0}, {"time": 10.0, "rpm": 90.0, "ramp": 5.0},
-                  {"time": 12.0, "wob": 50e3}], {"rpm": 0.0, "wob": 97347.0, "flow_rate": 0.0})
+    s = Schedule(
+        [{"time": 0.0, "rpm": 60.0}, {"time": 10.0, "rpm": 90.0, "ramp": 5.0}, {"time": 12.0, "wob": 50e3}],
+        {"rpm": 0.0, "wob": 97347.0, "flow_rate": 0.0},
+    )
     t = np.array([0.0, 9.999, 10.0, 12.5, 15.0, 20.0])
     v = s.sample(t)
     rpm = np.array([60, 60, 60, 60 + 30 * 2.5 / 5, 90, 90])

@@ -27,12 +27,14 @@ def indices():
         scenario = load_scenario(EXAMPLES / FILES[kind])
         assert scenario.controller_type == kind and scenario.transient == 20.0
         result, built = run_scenario(scenario)
-        out[kind] = stick_slip_indices(result["time"], result["bit_speed"],
-                                       result["surface_speed"], stuck=result["stuck"],
-                                       transient=20.0)
-        print(f"\n{kind}: stuck {out[kind]['stuck_fraction']:.3f}, UTR {out[kind]['utr']:.3f}, "
-              f"severity {out[kind]['severity']:.3f}, reflection at f_t "
-              f"{built['tuning']['reflection_at_stick_slip_frequency']:.3f}")
+        out[kind] = stick_slip_indices(
+            result["time"], result["bit_speed"], result["surface_speed"], stuck=result["stuck"], transient=20.0
+        )
+        print(
+            f"\n{kind}: stuck {out[kind]['stuck_fraction']:.3f}, UTR {out[kind]['utr']:.3f}, "
+            f"severity {out[kind]['severity']:.3f}, reflection at f_t "
+            f"{built['tuning']['reflection_at_stick_slip_frequency']:.3f}"
+        )
     return out
 
 

@@ -8,13 +8,13 @@ import pytest
 from drillsim import fmu, results
 from drillsim.demo import run_demo
 
-pytestmark = pytest.mark.skipif(not fmu.default_fmu_path().exists(),
-                                reason="no FMU (run 'make fmu' or set DRILLSIM_FMU)")
+pytestmark = pytest.mark.skipif(
+    not fmu.default_fmu_path().exists(), reason="no FMU (run 'make fmu' or set DRILLSIM_FMU)"
+)
 
 
 def test_enumeration_names_reach_the_fmu():
-    r = fmu.simulate({"drive_mode": "torque", "initial_state": "steady"}, 0.01,
-                     outputs=["drive_mode", "initial_state"])
+    r = fmu.simulate({"drive_mode": "torque", "initial_state": "steady"}, 0.01, outputs=["drive_mode", "initial_state"])
     assert r["drive_mode"][-1] == 2 and r["initial_state"][-1] == 2
 
 

@@ -33,8 +33,9 @@ def test_master_with_a_constant_torque_drive_is_the_fmus_own_torque_mode_bit_for
 
 
 def test_master_in_prescribed_speed_mode_is_the_fmus_own_speed_mode_bit_for_bit():
-    master = simulate_system({}, 10.0, 1e-3, topdrive=None,
-                             schedule=Schedule([], {"rpm": 60.0, "wob": 97347.0, "flow_rate": 0}))
+    master = simulate_system(
+        {}, 10.0, 1e-3, topdrive=None, schedule=Schedule([], {"rpm": 60.0, "wob": 97347.0, "flow_rate": 0})
+    )
     own = fmu.simulate({"drive_mode": "speed", "drive_speed": 2 * math.pi}, 10.0, 1e-3)
     for name in COMPARED:
         assert np.array_equal(master[name], own[name]), name
@@ -45,12 +46,9 @@ def test_mud_torque_adds_its_closed_form_to_the_steady_surface_torque():
     a sharp front that a lossless line with an inertia at the bit keeps forever),
     Bingham mud: after the transient the string carries
     (bha_damping + c_v) W + (tau_y + k_q Q) tanh(W / w_s)."""
-    mud = c.BinghamMud(yield_torque=400.0, viscous_coefficient=1500.0, flow_coefficient=1e4,
-                       smoothing_speed=0.05)
-    sched = Schedule([{"time": 0.0, "rpm": 60.0, "ramp": 3.0}],
-                     {"rpm": 0.0, "wob": 97347.0, "flow_rate": 0.04})
-    r = simulate_system({"friction_law": "none"}, 40.0, 1e-3, mud=mud, schedule=sched,
-                        output_interval=0.1)
+    mud = c.BinghamMud(yield_torque=400.0, viscous_coefficient=1500.0, flow_coefficient=1e4, smoothing_speed=0.05)
+    sched = Schedule([{"time": 0.0, "rpm": 60.0, "ramp": 3.0}], {"rpm": 0.0, "wob": 97347.0, "flow_rate": 0.04})
+    r = simulate_system({"friction_law": "none"}, 40.0, 1e-3, mud=mud, schedule=sched, output_interval=0.1)
     w = 2 * math.pi
     expected = (50.0 + 1500.0) * w + (400.0 + 1e4 * 0.04) * math.tanh(w / 0.05)
     late = r["time"] > 35.0
@@ -65,16 +63,20 @@ def test_top_drive_starts_bumpless_from_a_steady_state():
     z = c.pipe_impedance(0.127, 0.10861, 76.923e9, 7850.0)
     kp, ki = c.soft_torque_gains(z, 930.0, 0.14)
     topdrive = c.TopDrive(c.PIController(kp, ki), c.Drive())
-    r = simulate_system({"initial_state": "steady"}, 5.0, 1e-3, topdrive=topdrive,
-                        schedule=Schedule([], {"rpm": 60.0, "wob": 97347.0, "flow_rate": 0}))
+    r = simulate_system(
+        {"initial_state": "steady"},
+        5.0,
+        1e-3,
+        topdrive=topdrive,
+        schedule=Schedule([], {"rpm": 60.0, "wob": 97347.0, "flow_rate": 0}),
+    )
     assert np.max(np.abs(r["surface_speed"] - 2 * math.pi)) < 2e-3 * math.pi
     assert r["drive_torque"][0] == pytest.approx(r["surface_torque"][0] + 425.0 * 2 * math.pi)
 
 
 def test_master_result_has_every_fmu_variable_of_interest_and_the_harness_signals_with_units():
     md = fmu.model_description()
-    r = simulate_system({}, 0.1, 1e-3, output_interval=0.02,
-                        topdrive=c.TopDrive(c.ConstantTorque(0.0), c.Drive()))
+    r = simulate_system({}, 0.1, 1e-3, output_interval=0.02, topdrive=c.TopDrive(c.ConstantTorque(0.0), c.Drive()))
     assert np.allclose(r["time"], np.arange(0, 0.1001, 0.02))
     io = [v.name for v in md.modelVariables if v.causality in ("input", "output")]
     assert set(io) | set(HARNESS_SIGNALS) <= set(r.dtype.names)

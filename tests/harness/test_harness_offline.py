@@ -18,17 +18,17 @@ REPO = Path(__file__).resolve().parents[2]
 @pytest.fixture(scope="module")
 def md(tmp_path_factory):
     out = tmp_path_factory.mktemp("gen")
-    subprocess.run([sys.executable, str(REPO / "modelDescription" / "generate.py"), str(out)],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, str(REPO / "modelDescription" / "generate.py"), str(out)], check=True, capture_output=True
+    )
     return fmu.model_description(out / "modelDescription.xml")
 
 
 def test_enumerations_are_accepted_by_item_name_and_by_value(md):
     values = fmu.resolve_start_values(
-        md, {"drive_mode": "torque", "initial_state": "steady", "friction_law": 0,
-             "model": "2", "pipe_length": 1500.0})
-    assert values == {"drive_mode": 2, "initial_state": 2, "friction_law": 0, "model": 2,
-                      "pipe_length": 1500.0}
+        md, {"drive_mode": "torque", "initial_state": "steady", "friction_law": 0, "model": "2", "pipe_length": 1500.0}
+    )
+    assert values == {"drive_mode": 2, "initial_state": 2, "friction_law": 0, "model": 2, "pipe_length": 1500.0}
 
 
 def test_unknown_enumeration_item_names_the_variable_and_the_choices(md):
@@ -83,9 +83,18 @@ def test_default_fmu_path_follows_the_environment(monkeypatch, tmp_path):
 def _synthetic_result(n=4001, dt=1e-3):
     t = np.arange(n) * dt
     w = np.where((np.arange(n) // 500) % 2 == 0, 0.0, 12.0)
-    r = np.empty(n, dtype=[("time", float), ("bit_speed", float), ("surface_speed", float),
-                           ("surface_torque", float), ("tob", float), ("stuck", bool),
-                           ("drive_mode", np.int32)])
+    r = np.empty(
+        n,
+        dtype=[
+            ("time", float),
+            ("bit_speed", float),
+            ("surface_speed", float),
+            ("surface_torque", float),
+            ("tob", float),
+            ("stuck", bool),
+            ("drive_mode", np.int32),
+        ],
+    )
     r["time"], r["bit_speed"], r["surface_speed"] = t, w, 6.0
     r["surface_torque"], r["tob"] = 9000.0 + 100 * np.sin(t), 7000.0
     r["stuck"], r["drive_mode"] = w == 0.0, 1

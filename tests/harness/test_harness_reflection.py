@@ -47,8 +47,9 @@ class SineMud:
 
 @pytest.fixture(scope="module")
 def line():
-    v = initial_values({"drive_mode": "torque"}, ["torsional_frequency_1", "pipe_od", "pipe_id",
-                                                   "shear_modulus", "density"])
+    v = initial_values(
+        {"drive_mode": "torque"}, ["torsional_frequency_1", "pipe_od", "pipe_id", "shear_modulus", "density"]
+    )
     z = c.pipe_impedance(v["pipe_od"], v["pipe_id"], v["shear_modulus"], v["density"])
     return z, v["torsional_frequency_1"]
 
@@ -56,17 +57,24 @@ def line():
 def controllers(z, w1):
     kp_s, ki_s = c.stiff_pi_gains(z, 930.0)
     kp, ki = c.soft_torque_gains(z, 930.0, w1 / (2 * math.pi))
-    return {"stiff_pi": c.PIController(kp_s, ki_s, "stiff_pi"),
-            "soft_torque": c.PIController(kp, ki, "soft_torque"),
-            "z_torque": c.ZTorque(kp_s, ki_s, z)}
+    return {
+        "stiff_pi": c.PIController(kp_s, ki_s, "stiff_pi"),
+        "soft_torque": c.PIController(kp, ki, "soft_torque"),
+        "z_torque": c.ZTorque(kp_s, ki_s, z),
+    }
 
 
 def measure_reflection(topdrive, z, omega, periods=10, step=1e-3, amplitude=300.0):
     stop = round(periods * 2 * math.pi / omega / step) * step
-    r = simulate_system({"friction_law": "none", "initial_state": "steady"}, stop, step,
-                        topdrive=topdrive, mud=SineMud(amplitude, omega),
-                        schedule=Schedule([], {"rpm": 60.0, "wob": 97347.0, "flow_rate": 0.0}),
-                        output_interval=10 * step)
+    r = simulate_system(
+        {"friction_law": "none", "initial_state": "steady"},
+        stop,
+        step,
+        topdrive=topdrive,
+        mud=SineMud(amplitude, omega),
+        schedule=Schedule([], {"rpm": 60.0, "wob": 97347.0, "flow_rate": 0.0}),
+        output_interval=10 * step,
+    )
     t, w, torque = r["time"], r["surface_speed"], r["surface_torque"]
     a = 0.5 * (w + torque / z)
     b = 0.5 * (w - torque / z)
@@ -82,9 +90,11 @@ def test_measured_reflection_coefficient_matches_the_impedance_formula(line, nam
     topdrive = c.TopDrive(controllers(z, w1)[name], c.Drive())
     predicted = topdrive.reflection(omega, z)
     measured = measure_reflection(topdrive, z, omega)
-    print(f"\n{name} at {harmonic:g} x f_t ({omega / 2 / math.pi:.4f} Hz): measured r = "
-          f"{measured:.4f} (|r| {abs(measured):.4f}), formula r = {predicted:.4f} "
-          f"(|r| {abs(predicted):.4f})")
+    print(
+        f"\n{name} at {harmonic:g} x f_t ({omega / 2 / math.pi:.4f} Hz): measured r = "
+        f"{measured:.4f} (|r| {abs(measured):.4f}), formula r = {predicted:.4f} "
+        f"(|r| {abs(predicted):.4f})"
+    )
     assert abs(measured - predicted) < 0.01
 
 
@@ -92,8 +102,7 @@ def test_reflection_ranks_the_controllers_as_the_impedance_view_says(line):
     """Stiff PI (kp >> Z) reflects almost all, SoftTorque partly, Z-Torque almost
     nothing, at the stick-slip frequency (formula values, checked above)."""
     z, w1 = line
-    r = {name: abs(c.TopDrive(ctrl, c.Drive()).reflection(w1, z))
-         for name, ctrl in controllers(z, w1).items()}
+    r = {name: abs(c.TopDrive(ctrl, c.Drive()).reflection(w1, z)) for name, ctrl in controllers(z, w1).items()}
     assert r["stiff_pi"] > 0.95
     assert 0.3 < r["soft_torque"] < 0.5
     assert r["z_torque"] < 0.15

@@ -32,9 +32,13 @@ from harness_cli import EXAMPLES, drillsim, env
 
 
 def start_controller(*extra):
-    p = subprocess.Popen([sys.executable, str(EXAMPLES / "udp_controller.py"), "--port", "0",
-                          "--once", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, env=env())
+    p = subprocess.Popen(
+        [sys.executable, str(EXAMPLES / "udp_controller.py"), "--port", "0", "--once", *extra],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env(),
+    )
     line = p.stdout.readline()
     assert line.startswith("listening on udp://"), line + p.stderr.read()
     return p, line.split()[-1]
@@ -43,8 +47,22 @@ def start_controller(*extra):
 def hil_run(out):
     controller, url = start_controller("--realtime")
     try:
-        p = drillsim("hil", EXAMPLES / "soft_torque.toml", "--rate", "1000", "--controller", url,
-                     "--duration", "10", "--out", out, "--realtime", "--max-miss", "1", timeout=120)
+        p = drillsim(
+            "hil",
+            EXAMPLES / "soft_torque.toml",
+            "--rate",
+            "1000",
+            "--controller",
+            url,
+            "--duration",
+            "10",
+            "--out",
+            out,
+            "--realtime",
+            "--max-miss",
+            "1",
+            timeout=120,
+        )
     finally:
         controller.wait(timeout=10)
     print("\n" + p.stdout + p.stderr)
@@ -74,16 +92,22 @@ def test_10_s_at_1_khz_against_the_example_controller_misses_at_most_1_percent(t
     first = np.flatnonzero(timing["missed"])
     last_time = timing["time"][first[0]] if first.size else math.inf
     rows = hil_result["time"] <= last_time + 1e-9
-    print(f"HIL == offline over the first {rows.sum()} of {rows.size} rows (first miss at "
-          f"t = {last_time:g} s)")
+    print(f"HIL == offline over the first {rows.sum()} of {rows.size} rows (first miss at t = {last_time:g} s)")
     for name in ("bit_speed", "surface_speed", "surface_torque", "drive_torque", "stuck"):
         assert np.array_equal(hil_result[name][rows], offline[name][rows]), name
 
     # the whole run is the master driven by the commands the drive received
     built = load_scenario(scenario).build()
     replay = components.TopDrive(Replay(timing["command"]), built["topdrive"].drive)
-    again = simulate_system(built["start_values"], 10.0, 1e-3, topdrive=replay, mud=built["mud"],
-                            schedule=built["schedule"], output_interval=0.01)
+    again = simulate_system(
+        built["start_values"],
+        10.0,
+        1e-3,
+        topdrive=replay,
+        mud=built["mud"],
+        schedule=built["schedule"],
+        output_interval=0.01,
+    )
     for name in ("bit_speed", "surface_speed", "surface_torque", "drive_torque", "stuck", "wob"):
         assert np.array_equal(hil_result[name], again[name]), name
 
@@ -107,6 +131,7 @@ class Replay:
 def test_a_controller_that_answers_late_misses_every_deadline_and_the_command_is_held():
     """A controller that takes 3 ms per answer at 1 kHz: every command is late, so the
     drive holds its initial torque (zero from rest) and every step counts as missed."""
+
     class Slow:
         def reset(self, t0, inputs, initial_torque=0.0):
             pass
@@ -122,12 +147,12 @@ def test_a_controller_that_answers_late_misses_every_deadline_and_the_command_is
         url["url"] = text.split()[-1]
         ready.set()
 
-    server = threading.Thread(target=hil.serve_controller, daemon=True,
-                              kwargs={"port": 0, "announce": announce, "make": lambda c: Slow()})
+    server = threading.Thread(
+        target=hil.serve_controller, daemon=True, kwargs={"port": 0, "announce": announce, "make": lambda c: Slow()}
+    )
     server.start()
     assert ready.wait(5)
-    report = hil.run_hil(load_scenario(EXAMPLES / "soft_torque.toml"), url["url"], rate=1000,
-                         duration=0.3)
+    report = hil.run_hil(load_scenario(EXAMPLES / "soft_torque.toml"), url["url"], rate=1000, duration=0.3)
     server.join(5)
     assert report["miss_fraction"] > 0.95
     assert report["late_replies"] > 0
@@ -135,8 +160,16 @@ def test_a_controller_that_answers_late_misses_every_deadline_and_the_command_is
 
 
 def test_hil_without_a_controller_fails_with_a_clear_message():
-    p = drillsim("hil", EXAMPLES / "soft_torque.toml", "--controller", "udp://127.0.0.1:9",
-                 "--duration", "1", "--connect-timeout", "1")
+    p = drillsim(
+        "hil",
+        EXAMPLES / "soft_torque.toml",
+        "--controller",
+        "udp://127.0.0.1:9",
+        "--duration",
+        "1",
+        "--connect-timeout",
+        "1",
+    )
     assert p.returncode == 1
     assert "did not answer HELLO within 1" in p.stderr
 

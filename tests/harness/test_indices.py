@@ -109,7 +109,7 @@ def test_stuck_fraction_is_time_weighted_not_sample_counted():
     # stick phases sampled ten times more densely than slip phases
     t_parts, w_parts = [], []
     for k in range(10):
-        t_parts.append(k * 5.0 + np.arange(0.0, 2.0, DT))       # stuck 2 s at 1 ms
+        t_parts.append(k * 5.0 + np.arange(0.0, 2.0, DT))  # stuck 2 s at 1 ms
         w_parts.append(np.zeros(2000))
         t_parts.append(k * 5.0 + 2.0 + np.arange(0.0, 3.0, 10 * DT))  # slip 3 s at 10 ms
         w_parts.append(np.full(300, 8.0))

@@ -23,14 +23,18 @@ def test_the_example_ssp_validates_and_wires_the_two_fmus():
     assert SSP.exists(), "examples/drilling_system.ssp is written by 'make fmu'"
     ssd = read_ssd(str(SSP))  # schema-validated
     assert {c.name: c.source for c in find_components(ssd.system)} == {
-        "TopDrive": "resources/TopDrive.fmu", "Drillstring": "resources/Drillstring.fmu"}
+        "TopDrive": "resources/TopDrive.fmu",
+        "Drillstring": "resources/Drillstring.fmu",
+    }
     wired = {(a.parent.name, a.name, b.parent.name, b.name) for a, b in get_connections(ssd.system)}
-    assert wired == {("TopDrive", "drive_torque", "Drillstring", "drive_torque"),
-                     ("Drillstring", "surface_speed", "TopDrive", "surface_speed"),
-                     ("Drillstring", "surface_torque", "TopDrive", "surface_torque")}
+    assert wired == {
+        ("TopDrive", "drive_torque", "Drillstring", "drive_torque"),
+        ("Drillstring", "surface_speed", "TopDrive", "surface_speed"),
+        ("Drillstring", "surface_torque", "TopDrive", "surface_torque"),
+    }
     values = {p.name: p.value for p in read_ssv(str(SSP), "resources/parameters.ssv").parameters}
     assert values["Drillstring.drive_mode"] == "2"  # torque mode: driven by the TopDrive
-    assert values["TopDrive.controller"] == "3"     # soft_torque
+    assert values["TopDrive.controller"] == "3"  # soft_torque
 
 
 def test_ssp_parameters_are_the_scenarios_auto_tuning():
@@ -51,10 +55,12 @@ def compare(ssp_result, master):
     idx = idx[ok]
     assert np.max(np.abs(ssp_result["time"][idx] - master["time"][ok])) < 1e-9
     out = {}
-    for name, column in (("bit_speed", "Drillstring.bit_speed"),
-                         ("surface_speed", "Drillstring.surface_speed"),
-                         ("surface_torque", "Drillstring.surface_torque"),
-                         ("drive_torque", "TopDrive.drive_torque")):
+    for name, column in (
+        ("bit_speed", "Drillstring.bit_speed"),
+        ("surface_speed", "Drillstring.surface_speed"),
+        ("surface_torque", "Drillstring.surface_torque"),
+        ("drive_torque", "TopDrive.drive_torque"),
+    ):
         out[name] = float(np.max(np.abs(ssp_result[column][idx] - master[name][ok])))
     out["stuck_equal"] = bool(np.array_equal(ssp_result["Drillstring.stuck"][idx], master["stuck"][ok]))
     out["stuck_any"] = bool(master["stuck"][ok].any())
@@ -84,12 +90,15 @@ def test_an_ssp_written_for_stick_slip_agrees_with_the_master_through_the_stick_
     assert master["stuck"].mean() > 0.2
 
 
-@pytest.mark.parametrize("text, message", [
-    ('[mud]\nmodel = "bingham"', "mud model"),
-    ('initial_state = "steady"', "from rest"),
-    ("[[schedule]]\ntime = 0.0\nrpm = 60.0\n[[schedule]]\ntime = 5.0\nrpm = 80.0", "one step late"),
-    ('[controller]\ntype = "prescribed_speed"', "no top drive"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ('[mud]\nmodel = "bingham"', "mud model"),
+        ('initial_state = "steady"', "from rest"),
+        ("[[schedule]]\ntime = 0.0\nrpm = 60.0\n[[schedule]]\ntime = 5.0\nrpm = 80.0", "one step late"),
+        ('[controller]\ntype = "prescribed_speed"', "no top drive"),
+    ],
+)
 def test_write_ssp_refuses_what_fmpys_master_cannot_carry(tmp_path, text, message):
     with pytest.raises(ValueError, match=message):
         ssp.write_ssp(parse_scenario(text), tmp_path / "x.ssp")

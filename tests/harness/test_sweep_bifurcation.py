@@ -63,11 +63,14 @@ def test_wob_of_the_torsional_dlpm_is_one_steady_branch_at_the_setpoint(tmp_path
     """--variable wob: the DLPM imposes the WOB (docs/theory/bit_rock.md), so the diagram is one dot
     per speed at wob_setpoint (97,347 N, the FMU default)."""
     path = tmp_path / "wob.toml"
-    path.write_text(BIFURCATION.replace("stop_time = 120.0", "stop_time = 20.0")
-                    .replace("transient = 60.0", "transient = 10.0")
-                    .replace('[bifurcation]\nunit = "rpm"\n', ""))
-    done = drillsim("bifurcation", path, "--out", tmp_path / "out", "--variable", "wob",
-                    "--workers", "0", "--no-progress")
+    path.write_text(
+        BIFURCATION.replace("stop_time = 120.0", "stop_time = 20.0")
+        .replace("transient = 60.0", "transient = 10.0")
+        .replace('[bifurcation]\nunit = "rpm"\n', "")
+    )
+    done = drillsim(
+        "bifurcation", path, "--out", tmp_path / "out", "--variable", "wob", "--workers", "0", "--no-progress"
+    )
     assert done.returncode == 0, done.stderr
     spec = spec_of(path.read_text(), path)
     settings = bifurcation_settings(spec, "wob")

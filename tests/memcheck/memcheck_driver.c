@@ -61,14 +61,14 @@ typedef struct {
 
 static long failures = 0;
 
-#define CHECK(cond, ...)                                                                  \
-    do {                                                                                  \
-        if (!(cond)) {                                                                    \
-            failures++;                                                                   \
-            fprintf(stderr, "memcheck_driver:%d: check failed: %s: ", __LINE__, #cond);   \
-            fprintf(stderr, __VA_ARGS__);                                                 \
-            fprintf(stderr, "\n");                                                        \
-        }                                                                                 \
+#define CHECK(cond, ...)                                                                                               \
+    do {                                                                                                               \
+        if (!(cond)) {                                                                                                 \
+            failures++;                                                                                                \
+            fprintf(stderr, "memcheck_driver:%d: check failed: %s: ", __LINE__, #cond);                                \
+            fprintf(stderr, __VA_ARGS__);                                                                              \
+            fprintf(stderr, "\n");                                                                                     \
+        }                                                                                                              \
     } while (0)
 
 /* An importer's logger: formats the message as FMI Library does. */
@@ -102,13 +102,13 @@ static void *load(Fmi *f, const char *path)
         fprintf(stderr, "memcheck_driver: %s\n", dlerror());
         exit(2);
     }
-#define BIND(name)                                                                          \
-    do {                                                                                    \
-        *(void **)(&f->name) = dlsym(lib, "fmi2" #name);                                    \
-        if (!f->name) {                                                                     \
-            fprintf(stderr, "memcheck_driver: %s exports no fmi2" #name "\n", path);         \
-            exit(2);                                                                        \
-        }                                                                                   \
+#define BIND(name)                                                                                                     \
+    do {                                                                                                               \
+        *(void **)(&f->name) = dlsym(lib, "fmi2" #name);                                                               \
+        if (!f->name) {                                                                                                \
+            fprintf(stderr, "memcheck_driver: %s exports no fmi2" #name "\n", path);                                   \
+            exit(2);                                                                                                   \
+        }                                                                                                              \
     } while (0)
 #endif
     BIND(Instantiate);
@@ -153,8 +153,8 @@ static fmi2Component make(Env *env, const char *name, fmi2Boolean logging)
     callbacks.freeMemory = free;
     callbacks.stepFinished = NULL;
     callbacks.componentEnvironment = env;
-    c = fmi.Instantiate(name, fmi2CoSimulation, MODEL_GUID, "file:///tmp/memcheck%20resources/", &callbacks,
-                        fmi2False, logging);
+    c = fmi.Instantiate(name, fmi2CoSimulation, MODEL_GUID, "file:///tmp/memcheck%20resources/", &callbacks, fmi2False,
+                        logging);
     CHECK(c != NULL, "fmi2Instantiate returned NULL");
     /* every category, logCalls included: exercises the message formatting on every call */
     if (c && logging) CHECK(fmi.SetDebugLogging(c, fmi2True, 0, NULL) == fmi2OK, "SetDebugLogging");
@@ -201,8 +201,8 @@ static const struct {
     {ModelKind_dlpm, {"stick-slip: string B at 60 rpm", {{0, 0}}, 1}},
     {ModelKind_fe, {"stick-slip: the FE defaults at 60 rpm", {{0, 0}}, 1}},
     {ModelKind_lumped,
-     {"stick-slip: Navarro-Lopez chain at 10 kN.m", {{VR_drive_mode, DriveMode_torque}, {VR_drive_torque, 10000.0},
-                                                      {0, 0}},
+     {"stick-slip: Navarro-Lopez chain at 10 kN.m",
+      {{VR_drive_mode, DriveMode_torque}, {VR_drive_torque, 10000.0}, {0, 0}},
       1}},
 };
 
@@ -549,8 +549,7 @@ int main(int argc, char **argv)
         printf("model %s (%d):\n", name, value);
         for (i = 0; i < sizeof STICK_SLIP / sizeof STICK_SLIP[0] && STICK_SLIP[i].model != value; i++) {
         }
-        if (i < sizeof STICK_SLIP / sizeof STICK_SLIP[0])
-            stick_slip_case(value, name, &STICK_SLIP[i].k, scale);
+        if (i < sizeof STICK_SLIP / sizeof STICK_SLIP[0]) stick_slip_case(value, name, &STICK_SLIP[i].k, scale);
         else
             CHECK(0, "model %s has no stick-slip case: add one to STICK_SLIP", name);
         for (i = 0; i < sizeof CASES / sizeof CASES[0]; i++) stick_slip_case(value, name, &CASES[i], scale);

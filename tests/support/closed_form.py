@@ -18,23 +18,23 @@ from scipy.optimize import brentq
 # Reference string B (DLPM paper Table 1 completed with the Navarro-Lopez
 # values, docs/theory/dlpm.md), same defaults as common.csv.
 STRING_B = {
-    "pipe_length": 2000.0,        # m
-    "pipe_od": 0.127,             # m
-    "pipe_id": 0.10861,           # m
-    "collar_length": 0.0,         # m (0 = no collar section)
-    "collar_od": 0.2286,          # m
-    "collar_id": 0.0762,          # m
-    "density": 7850.0,            # kg/m3
-    "shear_modulus": 76.923e9,    # Pa
-    "drive_inertia": 930.0,       # kg.m2
-    "drive_damping": 425.0,       # N.m.s/rad
-    "bha_inertia": 528.0,         # kg.m2
-    "bha_damping": 50.0,          # N.m.s/rad
-    "bit_radius": 0.155575,       # m
-    "mu_static": 0.8,             # 1
-    "mu_coulomb": 0.5,            # 1
-    "stribeck_decay": 0.9,        # s/rad
-    "karnopp_band": 1e-4,         # rad/s
+    "pipe_length": 2000.0,  # m
+    "pipe_od": 0.127,  # m
+    "pipe_id": 0.10861,  # m
+    "collar_length": 0.0,  # m (0 = no collar section)
+    "collar_od": 0.2286,  # m
+    "collar_id": 0.0762,  # m
+    "density": 7850.0,  # kg/m3
+    "shear_modulus": 76.923e9,  # Pa
+    "drive_inertia": 930.0,  # kg.m2
+    "drive_damping": 425.0,  # N.m.s/rad
+    "bha_inertia": 528.0,  # kg.m2
+    "bha_damping": 50.0,  # N.m.s/rad
+    "bit_radius": 0.155575,  # m
+    "mu_static": 0.8,  # 1
+    "mu_coulomb": 0.5,  # 1
+    "stribeck_decay": 0.9,  # s/rad
+    "karnopp_band": 1e-4,  # rad/s
     "drive_mode": "speed",
     "initial_state": "rest",
     "friction_law": "karnopp_stribeck",
@@ -43,8 +43,13 @@ STRING_B = {
 # FMU parameters that exist in common.csv but do not affect the torsional
 # DLPM; accepted and ignored so callers can pass a whole FMU parameter set.
 IGNORED_NAMES = {
-    "model", "youngs_modulus", "tob_coefficient", "alpha1", "alpha2",
-    "rel_tolerance", "wave_sample_time",
+    "model",
+    "youngs_modulus",
+    "tob_coefficient",
+    "alpha1",
+    "alpha2",
+    "rel_tolerance",
+    "wave_sample_time",
 }
 
 # Enumeration values of types.csv, so integer FMU values are accepted too.
@@ -76,7 +81,7 @@ def with_defaults(params=None):
 
 def polar_moment(od, id_):
     """Polar second moment of area J_p = pi/32 (od^4 - id^4) [m^4]."""
-    return math.pi / 32.0 * (od ** 4 - id_ ** 4)
+    return math.pi / 32.0 * (od**4 - id_**4)
 
 
 def line_sections(params=None):
@@ -95,14 +100,16 @@ def line_sections(params=None):
         if name == "collar" and length <= 0.0:
             continue
         jp = polar_moment(p[name + "_od"], p[name + "_id"])
-        out.append({
-            "name": name,
-            "L": length,
-            "Jp": jp,
-            "Z": jp * math.sqrt(g * rho),
-            "tau": length * math.sqrt(rho / g),
-            "GJ": g * jp,
-        })
+        out.append(
+            {
+                "name": name,
+                "L": length,
+                "Jp": jp,
+                "Z": jp * math.sqrt(g * rho),
+                "tau": length * math.sqrt(rho / g),
+                "GJ": g * jp,
+            }
+        )
     return out
 
 
@@ -125,8 +132,7 @@ def coulomb_torque(params, omega, wob):
     wob [N] (docs/theory/bit_rock.md, DLPM paper eq. 10-12 as restated).
     """
     p = with_defaults(params)
-    mu = p["mu_coulomb"] + (p["mu_static"] - p["mu_coulomb"]) * math.exp(
-        -p["stribeck_decay"] * abs(omega))
+    mu = p["mu_coulomb"] + (p["mu_static"] - p["mu_coulomb"]) * math.exp(-p["stribeck_decay"] * abs(omega))
     return p["bit_radius"] * wob * mu
 
 
@@ -173,7 +179,7 @@ def frequency_function(params, omega):
     for section in line_sections(p):
         state = _section_matrix(section, omega) @ state
     theta_b, torque_b = state
-    return torque_b + omega ** 2 * p["bha_inertia"] * theta_b
+    return torque_b + omega**2 * p["bha_inertia"] * theta_b
 
 
 def torsional_frequencies(params=None, n=5):
@@ -194,7 +200,6 @@ def torsional_frequencies(params=None, n=5):
         if f_lo == 0.0:
             roots.append(lo)
         elif f_lo * f_hi < 0.0:
-            roots.append(brentq(lambda w: frequency_function(p, w), lo, hi,
-                                xtol=1e-14, rtol=1e-13))
+            roots.append(brentq(lambda w: frequency_function(p, w), lo, hi, xtol=1e-14, rtol=1e-13))
         lo, f_lo = hi, f_hi
     return np.array(roots[:n])

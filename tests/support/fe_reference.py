@@ -31,9 +31,15 @@ GRAVITY = 9.80665
 
 # Reference string A (thesis Table 5-1, docs/theory/fe.md)
 STRING_A = {
-    "pipe_length": 1000.0, "pipe_od": 0.127, "pipe_id": 0.095,
-    "collar_length": 200.0, "collar_od": 0.2286, "collar_id": 0.0762,
-    "density": 7850.0, "youngs_modulus": 210e9, "shear_modulus": 76.923e9,
+    "pipe_length": 1000.0,
+    "pipe_od": 0.127,
+    "pipe_id": 0.095,
+    "collar_length": 200.0,
+    "collar_od": 0.2286,
+    "collar_id": 0.0762,
+    "density": 7850.0,
+    "youngs_modulus": 210e9,
+    "shear_modulus": 76.923e9,
 }
 # Thesis Table 5-3 (20 + 4 elements), rad/s
 THESIS_TORSIONAL = [1.705, 10.1197, 19.8168, 29.7083, 39.699, 48.6099, 52.2853, 61.5118, 72.4139, 83.8122]
@@ -60,10 +66,22 @@ def mesh(p, pipe_elements=20, collar_elements=4):
 
 def hermite_slope_products(l):
     """C = int H'H'^T dx and X = int x H'H'^T dx over [0, l] (v-plane: v1 tz1 v2 tz2)."""
-    c = np.array([[36, 3 * l, -36, 3 * l], [3 * l, 4 * l * l, -3 * l, -l * l],
-                  [-36, -3 * l, 36, -3 * l], [3 * l, -l * l, -3 * l, 4 * l * l]]) / (30 * l)
-    x = np.array([[3 / 5, l / 10, -3 / 5, 0], [l / 10, l * l / 30, -l / 10, -l * l / 60],
-                  [-3 / 5, -l / 10, 3 / 5, 0], [0, -l * l / 60, 0, l * l / 10]])
+    c = np.array(
+        [
+            [36, 3 * l, -36, 3 * l],
+            [3 * l, 4 * l * l, -3 * l, -l * l],
+            [-36, -3 * l, 36, -3 * l],
+            [3 * l, -l * l, -3 * l, 4 * l * l],
+        ]
+    ) / (30 * l)
+    x = np.array(
+        [
+            [3 / 5, l / 10, -3 / 5, 0],
+            [l / 10, l * l / 30, -l / 10, -l * l / 60],
+            [-3 / 5, -l / 10, 3 / 5, 0],
+            [0, -l * l / 60, 0, l * l / 10],
+        ]
+    )
     return c, x
 
 
@@ -71,21 +89,40 @@ def element(l, area, inertia, polar, t_bottom, p):
     """Element matrices M, K, G (G per unit spin) from Tables B-2 ... B-12."""
     rho, e, g = p["density"], p["youngs_modulus"], p["shear_modulus"]
     m, k, gy = np.zeros((12, 12)), np.zeros((12, 12)), np.zeros((12, 12))
-    bar_m = np.array([[1 / 3, 1 / 6], [1 / 6, 1 / 3]]) * l           # Table B-8 (u), B-10
-    bar_k = np.array([[1, -1], [-1, 1]]) / l                         # Tables B-3, B-5
+    bar_m = np.array([[1 / 3, 1 / 6], [1 / 6, 1 / 3]]) * l  # Table B-8 (u), B-10
+    bar_k = np.array([[1, -1], [-1, 1]]) / l  # Tables B-3, B-5
     for dof, mass, stiff in ((U, rho * area, e * area), (PHI, rho * polar, g * polar)):
         idx = [dof, 6 + dof]
         m[np.ix_(idx, idx)] += mass * bar_m
         k[np.ix_(idx, idx)] += stiff * bar_k
-    mt = l / 420 * np.array([[156, 22 * l, 54, -13 * l], [22 * l, 4 * l * l, 13 * l, -3 * l * l],
-                             [54, 13 * l, 156, -22 * l], [-13 * l, -3 * l * l, -22 * l, 4 * l * l]])  # B-8
-    kb = np.array([[12, 6 * l, -12, 6 * l], [6 * l, 4 * l * l, -6 * l, 2 * l * l],
-                   [-12, -6 * l, 12, -6 * l], [6 * l, 2 * l * l, -6 * l, 4 * l * l]]) / l**3           # B-2
-    c, xx = hermite_slope_products(l)                                                                # B-9
-    lt = t_bottom / (rho * GRAVITY * area)                                                           # B-6, B-7
+    mt = (
+        l
+        / 420
+        * np.array(
+            [
+                [156, 22 * l, 54, -13 * l],
+                [22 * l, 4 * l * l, 13 * l, -3 * l * l],
+                [54, 13 * l, 156, -22 * l],
+                [-13 * l, -3 * l * l, -22 * l, 4 * l * l],
+            ]
+        )
+    )  # B-8
+    kb = (
+        np.array(
+            [
+                [12, 6 * l, -12, 6 * l],
+                [6 * l, 4 * l * l, -6 * l, 2 * l * l],
+                [-12, -6 * l, 12, -6 * l],
+                [6 * l, 2 * l * l, -6 * l, 4 * l * l],
+            ]
+        )
+        / l**3
+    )  # B-2
+    c, xx = hermite_slope_products(l)  # B-9
+    lt = t_bottom / (rho * GRAVITY * area)  # B-6, B-7
     kg = rho * GRAVITY * area * ((lt + l) * c - xx)
     vplane, wplane = [V, TZ, 6 + V, 6 + TZ], [W, TY, 6 + W, 6 + TY]
-    flip = np.diag([1.0, -1.0, 1.0, -1.0])                           # theta_y = -w'
+    flip = np.diag([1.0, -1.0, 1.0, -1.0])  # theta_y = -w'
     for idx, t in ((vplane, np.eye(4)), (wplane, flip)):
         m[np.ix_(idx, idx)] += t @ (rho * area * mt + rho * inertia * c) @ t
         k[np.ix_(idx, idx)] += t @ (e * inertia * kb + kg) @ t
@@ -98,8 +135,7 @@ def element(l, area, inertia, polar, t_bottom, p):
     return m, k, gy
 
 
-def assemble(p, pipe_elements=20, collar_elements=4, wob=1e5, stabilizers=(), bha_inertia=0.0,
-             clamp_top_rotation=True):
+def assemble(p, pipe_elements=20, collar_elements=4, wob=1e5, stabilizers=(), bha_inertia=0.0, clamp_top_rotation=True):
     """Global M, K, G over the free DOFs; dict of free-index lists by family."""
     els = mesh(p, pipe_elements, collar_elements)
     nn = len(els) + 1
@@ -164,15 +200,26 @@ def bending_frequencies(p, omega, n=6, **kw):
     ix = np.ix_(b, b)
     mb, kb, gb = m[ix], k[ix], g[ix]
     nb = len(b)
-    a = np.block([[np.zeros((nb, nb)), np.eye(nb)],
-                  [-np.linalg.solve(mb, kb), -omega * np.linalg.solve(mb, gb)]])
+    a = np.block([[np.zeros((nb, nb)), np.eye(nb)], [-np.linalg.solve(mb, kb), -omega * np.linalg.solve(mb, gb)]])
     lam = sl.eigvals(a)
     w = np.sort(np.abs(lam.imag[lam.imag > 0]))
     return w[:n]
 
 
-def torsional_transient(p, omega, t_end, wob=1e5, kf=25e6, x0=1e-3, k=0.04, alpha1=2.0, alpha2=1.0,
-                        pipe_elements=20, collar_elements=4, t_eval=None):
+def torsional_transient(
+    p,
+    omega,
+    t_end,
+    wob=1e5,
+    kf=25e6,
+    x0=1e-3,
+    k=0.04,
+    alpha1=2.0,
+    alpha2=1.0,
+    pipe_elements=20,
+    collar_elements=4,
+    t_eval=None,
+):
     """Bit speed of the torsional chain under the thesis bit law (eq. 4.11-4.13),
     top turning at omega, started in steady rotation pre-twisted by the steady
     torque at W(theta_bit) (three fixed-point passes, as the FMU documents).
@@ -184,6 +231,7 @@ def torsional_transient(p, omega, t_end, wob=1e5, kf=25e6, x0=1e-3, k=0.04, alph
     mt, kt = m[np.ix_(t, t)], kk[np.ix_(t, t)]
     minv = np.linalg.inv(mt)
     n = len(t)
+
     def f(w):
         return np.tanh(w) + alpha1 * w / (1 + alpha2 * w * w)
 

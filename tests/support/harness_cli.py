@@ -23,9 +23,14 @@ def env():
 
 def drillsim(*args, timeout=300, check=False):
     """``python -m drillsim ARGS``; returns the CompletedProcess (text output)."""
-    p = subprocess.run([sys.executable, "-m", "drillsim", *map(str, args)], capture_output=True,
-                       text=True, env=env(), timeout=timeout, cwd=ROOT)
+    p = subprocess.run(
+        [sys.executable, "-m", "drillsim", *map(str, args)],
+        capture_output=True,
+        text=True,
+        env=env(),
+        timeout=timeout,
+        cwd=ROOT,
+    )
     if check and p.returncode != 0:
-        raise AssertionError(f"drillsim {' '.join(map(str, args))} exited {p.returncode}:\n"
-                             f"{p.stdout}\n{p.stderr}")
+        raise AssertionError(f"drillsim {' '.join(map(str, args))} exited {p.returncode}:\n{p.stdout}\n{p.stderr}")
     return p

@@ -57,10 +57,10 @@ import numpy as np
 
 from closed_form import line_sections, steady_torque, with_defaults
 
-MAX_LENGTH_ERROR = 1e-3   # allowed relative delay error of a section
-MAX_REFINE = 16           # h is refined at most this much below dt
+MAX_LENGTH_ERROR = 1e-3  # allowed relative delay error of a section
+MAX_REFINE = 16  # h is refined at most this much below dt
 
-DEFAULT_DRIVE_SPEED = 2.0 * math.pi   # rad/s, start value in common.csv
+DEFAULT_DRIVE_SPEED = 2.0 * math.pi  # rad/s, start value in common.csv
 
 
 def grid(params=None, dt=2e-4, output_interval=1e-3):
@@ -71,25 +71,24 @@ def grid(params=None, dt=2e-4, output_interval=1e-3):
     L_eff [m] and length_error = |L_eff - L| / L).
     """
     if dt <= 0.0 or output_interval <= 0.0:
-        raise ValueError("dt (%g s) and output_interval (%g s) must be > 0"
-                         % (dt, output_interval))
+        raise ValueError("dt (%g s) and output_interval (%g s) must be > 0" % (dt, output_interval))
     sections = line_sections(params)
     m0 = max(1, int(math.ceil(output_interval / dt - 1e-9)))
     best = None
     for m in range(m0, m0 * MAX_REFINE + 1):
         h = output_interval / m
         counts = [max(1, int(round(s["tau"] / h))) for s in sections]
-        err = max(abs(n * h - s["tau"]) / s["tau"]
-                  for n, s in zip(counts, sections))
+        err = max(abs(n * h - s["tau"]) / s["tau"] for n, s in zip(counts, sections))
         if best is None or err < best[0]:
             best = (err, m, h, counts)
         if err < MAX_LENGTH_ERROR:
             break
     err, m, h, counts = best
     if err >= MAX_LENGTH_ERROR:
-        warnings.warn("reference_dlpm: section delay error %.3g %% exceeds "
-                      "%.3g %%; use a smaller dt" % (100 * err,
-                                                     100 * MAX_LENGTH_ERROR))
+        warnings.warn(
+            "reference_dlpm: section delay error %.3g %% exceeds "
+            "%.3g %%; use a smaller dt" % (100 * err, 100 * MAX_LENGTH_ERROR)
+        )
     for s, n in zip(sections, counts):
         s["N"] = n
         s["tau_eff"] = n * h
@@ -113,7 +112,7 @@ def _input_series(value, times, default):
         out = np.asarray(value(times), dtype=float)
         if out.shape == times.shape:
             return out
-    except Exception:          # scalar-only callables, e.g. using math.sin
+    except Exception:  # scalar-only callables, e.g. using math.sin
         pass
     return np.array([float(value(t)) for t in times])
 
@@ -130,8 +129,7 @@ def _initial_waves(p, sections, omega, wob, mud):
     if p["initial_state"] != "steady":
         raise ValueError("initial_state %r" % (p["initial_state"],))
     torque = steady_torque(p, omega, wob, mud) if omega != 0.0 else 0.0
-    waves = [(0.5 * (omega + torque / s["Z"]), 0.5 * (omega - torque / s["Z"]))
-             for s in sections]
+    waves = [(0.5 * (omega + torque / s["Z"]), 0.5 * (omega - torque / s["Z"])) for s in sections]
     twist = torque * sum(s["L_eff"] / s["GJ"] for s in sections)
     return waves, twist, omega
 
@@ -149,9 +147,16 @@ def _line_energy(hist, n_cells, z, h, steps):
     return z * h * (inner - 0.5 * (sq[steps] + sq[steps + n_cells]))
 
 
-def simulate_dlpm(params=None, t_end=60.0, dt=2e-4, drive_speed=None,
-                  drive_torque=None, wob=97347.0, mud_torque=0.0,
-                  output_interval=1e-3):
+def simulate_dlpm(
+    params=None,
+    t_end=60.0,
+    dt=2e-4,
+    drive_speed=None,
+    drive_torque=None,
+    wob=97347.0,
+    mud_torque=0.0,
+    output_interval=1e-3,
+):
     """Simulate the torsional DLPM and sample it every output_interval.
 
     params: FMU parameter names (see closed_form.STRING_B for the defaults,
@@ -168,8 +173,7 @@ def simulate_dlpm(params=None, t_end=60.0, dt=2e-4, drive_speed=None,
     """
     p = with_defaults(params)
     if p["bha_inertia"] <= 0.0:
-        raise ValueError("bha_inertia (%g kg.m2) must be > 0"
-                         % p["bha_inertia"])
+        raise ValueError("bha_inertia (%g kg.m2) must be > 0" % p["bha_inertia"])
     if p["drive_mode"] not in ("speed", "torque"):
         raise ValueError("drive_mode %r" % (p["drive_mode"],))
     if p["friction_law"] not in ("karnopp_stribeck", "none"):
@@ -268,8 +272,7 @@ def _march(p, sections, waves, w_start, h, steps, ws, td, wb, tm):
                 else:
                     t_fb = math.copysign(t_s, t_ab)
             else:
-                t_fb = math.copysign(
-                    wb_l[n] * (rmuc + rdmu * math.exp(-gamma * abs(w2))), w2)
+                t_fb = math.copysign(wb_l[n] * (rmuc + rdmu * math.exp(-gamma * abs(w2))), w2)
         b_bot[n + n_bot] = w2 - a_in
         out_w2[n] = w2
         out_tob[n] = t_fb
@@ -280,14 +283,12 @@ def _march(p, sections, waves, w_start, h, steps, ws, td, wb, tm):
         # Advance the drive (torque mode) by the trapezoidal rule.
         if torque_mode:
             b_mid = 0.5 * (b_in + b_top[n + 1])
-            w1 = (top_num * w1 + 0.5 * (td_l[n] + td_l[n + 1])
-                  + 2.0 * z_top * b_mid) / top_den
+            w1 = (top_num * w1 + 0.5 * (td_l[n] + td_l[n + 1]) + 2.0 * z_top * b_mid) / top_den
 
         # Advance the bit.
         if stuck:
-            continue                       # held at w = 0
-        rhs = (bot_num * w2 + z_bot * (a_in + a_bot[n + 1])
-               - 0.5 * (tm_l[n] + tm_l[n + 1]))
+            continue  # held at w = 0
+        rhs = bot_num * w2 + z_bot * (a_in + a_bot[n + 1]) - 0.5 * (tm_l[n] + tm_l[n + 1])
         w_new = (rhs - t_fb) / bot_den
         if friction and not in_band:
             if w_new * w2 > 0.0 and abs(w_new) >= band:
@@ -296,7 +297,7 @@ def _march(p, sections, waves, w_start, h, steps, ws, td, wb, tm):
                 t_fb_new = math.copysign(wb_l[n + 1] * mu_new, w_new)
                 w_new = (rhs - 0.5 * (t_fb + t_fb_new)) / bot_den
             if w_new * w2 <= 0.0 or abs(w_new) < band:
-                w_new = 0.0           # slid into the band: stick test next
+                w_new = 0.0  # slid into the band: stick test next
         w2 = w_new
 
     return {

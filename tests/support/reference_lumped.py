@@ -42,18 +42,18 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 NAVARRO_LOPEZ = {
-    "inertia": [930.0, 2782.25, 750.0, 471.97],     # kg.m2
-    "stiffness": [698.063, 1080.0, 907.48],          # N.m/rad
-    "damping": [139.61, 190.0, 181.49],              # N.m.s/rad
-    "ground_damping": [425.0, 0.0, 0.0, 50.0],       # N.m.s/rad
-    "bit_radius": 0.155575,                          # m
+    "inertia": [930.0, 2782.25, 750.0, 471.97],  # kg.m2
+    "stiffness": [698.063, 1080.0, 907.48],  # N.m/rad
+    "damping": [139.61, 190.0, 181.49],  # N.m.s/rad
+    "ground_damping": [425.0, 0.0, 0.0, 50.0],  # N.m.s/rad
+    "bit_radius": 0.155575,  # m
     "mu_static": 0.8,
     "mu_coulomb": 0.5,
-    "stribeck_decay": 0.9,                           # s/rad
-    "wob": 97347.0,                                  # N
-    "mud_torque": 0.0,                               # N.m
+    "stribeck_decay": 0.9,  # s/rad
+    "wob": 97347.0,  # N
+    "mud_torque": 0.0,  # N.m
     "drive_mode": "torque",
-    "drive": 0.0,                                    # rad/s or N.m
+    "drive": 0.0,  # rad/s or N.m
     "axial": None,
 }
 
@@ -97,7 +97,7 @@ def simulate(params, t_end, output_interval=1e-2, rtol=1e-10, atol=1e-10):
 
     def string_torques(t, y):
         """torque on each disc from springs, dampers, ground and drive (no bit)"""
-        th, w = y[:n].copy(), y[n:2 * n].copy()
+        th, w = y[:n].copy(), y[n : 2 * n].copy()
         if speed_mode:
             th[0], w[0] = drive * t, drive
         tq = -cg * w
@@ -115,14 +115,14 @@ def simulate(params, t_end, output_interval=1e-2, rtol=1e-10, atol=1e-10):
     def rhs(t, y, mode, contact):
         tq, _ = string_torques(t, y)
         dy = np.zeros_like(y)
-        dy[:n] = y[n:2 * n]
+        dy[:n] = y[n : 2 * n]
         W = wob_of(t, y)
         if mode == 0:
             tq[-1] = 0.0
             dy[n - 1] = 0.0
         else:
             tq[-1] -= mode * slip_torque(y[bit_w], W)
-        dy[n:2 * n] = tq / J
+        dy[n : 2 * n] = tq / J
         if speed_mode:
             dy[0] = drive
             dy[n] = 0.0
@@ -136,21 +136,26 @@ def simulate(params, t_end, output_interval=1e-2, rtol=1e-10, atol=1e-10):
 
     def applied(t, y):
         tq, _ = string_torques(t, y)
-        return tq[-1] + cg[-1] * y[bit_w]   # at bit speed 0
+        return tq[-1] + cg[-1] * y[bit_w]  # at bit speed 0
 
     def make_events(mode, contact, t0, y0):
         evs = []
         if mode == 0:
+
             def up(t, y):
                 return applied(t, y) - R * wob_of(t, y) * mus
+
             def down(t, y):
                 return -applied(t, y) - R * wob_of(t, y) * mus
+
             for e in (up, down):
                 e.terminal, e.direction = True, 1
                 evs.append(e)
         else:
+
             def zero(t, y):
                 return y[bit_w]
+
             zero.terminal, zero.direction = True, -mode
             evs.append(zero)
         if ax:
@@ -162,6 +167,7 @@ def simulate(params, t_end, output_interval=1e-2, rtol=1e-10, atol=1e-10):
 
             def pen(t, y):
                 return penetration(t, y) - shift
+
             pen.terminal, pen.direction = True, (-1 if contact else 1)
             evs.append(pen)
         return evs
@@ -170,7 +176,7 @@ def simulate(params, t_end, output_interval=1e-2, rtol=1e-10, atol=1e-10):
     t = 0.0
     times = np.arange(0.0, t_end + 0.5 * output_interval, output_interval)
     rows = []
-    mode = 0          # 0 stick, +1/-1 slip direction
+    mode = 0  # 0 stick, +1/-1 slip direction
     contact = True if ax else False
     next_out = 0
     events = 0
@@ -189,9 +195,16 @@ def simulate(params, t_end, output_interval=1e-2, rtol=1e-10, atol=1e-10):
             tob = tq[-1] + cg[-1] * 0.0
         else:
             tob = mode * slip_torque(wb, W)
-        row = {"time": ts, "bit_speed": wb, "surface_speed": drive if speed_mode else ys[n],
-               "surface_torque": spring[0] if n > 1 else 0.0, "tob": tob, "wob": W,
-               "stuck": mode == 0, "bit_angle": ys[n - 1]}
+        row = {
+            "time": ts,
+            "bit_speed": wb,
+            "surface_speed": drive if speed_mode else ys[n],
+            "surface_torque": spring[0] if n > 1 else 0.0,
+            "tob": tob,
+            "wob": W,
+            "stuck": mode == 0,
+            "bit_angle": ys[n - 1],
+        }
         if ax:
             row["bit_depth"] = ys[2 * n]
             row["rop"] = ys[2 * n + 1]
@@ -199,8 +212,16 @@ def simulate(params, t_end, output_interval=1e-2, rtol=1e-10, atol=1e-10):
 
     mode = decide_rest(t, y)
     while t < t_end:
-        sol = solve_ivp(lambda s, u: rhs(s, u, mode, contact), (t, t_end), y, method="DOP853", rtol=rtol,
-                        atol=atol, events=make_events(mode, contact, t, y), dense_output=True)
+        sol = solve_ivp(
+            lambda s, u: rhs(s, u, mode, contact),
+            (t, t_end),
+            y,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            events=make_events(mode, contact, t, y),
+            dense_output=True,
+        )
         if sol.status < 0:
             raise RuntimeError("solve_ivp failed at t = %g: %s" % (t, sol.message))
         t_stop = sol.t[-1]

@@ -94,6 +94,7 @@ def unstable_roots(chain, axial, law, omega, v, w_max=2000.0, n=400001, s=1.0):
 # Re lambda > delta are counted by the winding along the closed contour: the line
 # from +i w_max down to -i w_max, then the right half circle of radius w_max.
 
+
 def distributed_determinant(lam, tor, ax, bha, law, omega, v):
     """det of the row-scaled characteristic matrix; tor = ax = (Z, tau) of the lines,
     bha = (J, C, M, Ca), law = (N, a, eps, zeta)."""

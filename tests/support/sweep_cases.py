@@ -52,6 +52,7 @@ wob_setpoint = { values = [50, 150], unit = "kN" }
 
 def package():
     from drillsim.sweeps.worker import FmuPackage
+
     return FmuPackage.from_path(FMU_PATH)
 
 
@@ -59,23 +60,29 @@ def spec_of(text, path="test.toml"):
     import tomllib
 
     from drillsim.sweeps.spec import parse_sweep
+
     return parse_sweep(tomllib.loads(text), package(), path)
 
 
 def env():
     """The environment of subprocesses: this checkout's drillsim and FMU."""
     e = dict(os.environ)
-    e["PYTHONPATH"] = os.pathsep.join([str(HARNESS)] + [p for p in
-                                                        e.get("PYTHONPATH", "").split(os.pathsep)
-                                                        if p])
+    e["PYTHONPATH"] = os.pathsep.join([str(HARNESS)] + [p for p in e.get("PYTHONPATH", "").split(os.pathsep) if p])
     e["DRILLSIM_FMU"] = str(FMU_PATH)
     return e
 
 
 def drillsim(*args, cwd=None, timeout=300, **kw):
     """Run ``python -m drillsim.cli ARGS``; return the CompletedProcess."""
-    return subprocess.run([sys.executable, "-m", "drillsim.cli", *map(str, args)], env=env(),
-                          cwd=cwd, capture_output=True, text=True, timeout=timeout, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "drillsim.cli", *map(str, args)],
+        env=env(),
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        **kw,
+    )
 
 
 def dask_command(name):

@@ -31,23 +31,74 @@ RPM = math.pi / 30
 # name, start values, stop time [s], input changed at half time
 CASES = [
     ("dlpm_karnopp_speed", dict(model="dlpm"), 20.0, dict(drive_speed=80 * RPM)),
-    ("dlpm_collar_torque", dict(model="dlpm", collar_length=200.0, drive_mode="torque", drive_torque=12e3,
-                                drive_inertia=500.0, drive_damping=10.0), 20.0, dict(drive_torque=14e3)),
-    ("dlpm_formation", dict(model="dlpm", bit_rock_law="formation_contact", hook_speed=FEED,
-                            formation_stiffness=50e6, rock_profile_amplitude=1e-3, axial_damping=20000.0,
-                            drive_speed=60 * RPM), 10.0, dict(mud_torque=500.0)),
-    ("dlpm_rgd_30rpm", dict(model="dlpm", bit_rock_law="rgd", pipe_od=0.127, pipe_id=0.108,
-                            youngs_modulus=200e9, shear_modulus=77e9, density=8000.0, bit_radius=0.108,
-                            hook_speed=FEED, wob_setpoint=0.0, bha_damping=300.0, bha_inertia=100.0,
-                            axial_damping=0.0, drive_speed=30 * RPM), 10.0, dict(drive_speed=40 * RPM)),
-    ("lumped_navarro_lopez", dict(model="lumped", drive_mode="torque", karnopp_band=1e-6), 20.0,
-     dict(drive_torque=9e3)),
+    (
+        "dlpm_collar_torque",
+        dict(
+            model="dlpm",
+            collar_length=200.0,
+            drive_mode="torque",
+            drive_torque=12e3,
+            drive_inertia=500.0,
+            drive_damping=10.0,
+        ),
+        20.0,
+        dict(drive_torque=14e3),
+    ),
+    (
+        "dlpm_formation",
+        dict(
+            model="dlpm",
+            bit_rock_law="formation_contact",
+            hook_speed=FEED,
+            formation_stiffness=50e6,
+            rock_profile_amplitude=1e-3,
+            axial_damping=20000.0,
+            drive_speed=60 * RPM,
+        ),
+        10.0,
+        dict(mud_torque=500.0),
+    ),
+    (
+        "dlpm_rgd_30rpm",
+        dict(
+            model="dlpm",
+            bit_rock_law="rgd",
+            pipe_od=0.127,
+            pipe_id=0.108,
+            youngs_modulus=200e9,
+            shear_modulus=77e9,
+            density=8000.0,
+            bit_radius=0.108,
+            hook_speed=FEED,
+            wob_setpoint=0.0,
+            bha_damping=300.0,
+            bha_inertia=100.0,
+            axial_damping=0.0,
+            drive_speed=30 * RPM,
+        ),
+        10.0,
+        dict(drive_speed=40 * RPM),
+    ),
+    (
+        "lumped_navarro_lopez",
+        dict(model="lumped", drive_mode="torque", karnopp_band=1e-6),
+        20.0,
+        dict(drive_torque=9e3),
+    ),
     ("lumped_3dof_bounce", dict(THREE_DOF, drive_speed=20.0), 10.0, dict(drive_speed=15.0)),
     ("lumped_rgd", dict(RGD_CASE, drive_speed=60 * RPM), 10.0, dict(drive_speed=70 * RPM)),
-    ("fe_tanh_rational", dict(model="fe", friction_law="tanh_rational", pipe_length=1000.0, collar_length=200.0,
-                              drive_speed=60 * RPM), 4.0, dict(drive_speed=70 * RPM)),
-    ("fe_karnopp_modes", dict(model="fe", pipe_length=1000.0, collar_length=200.0, fe_modes=12,
-                              drive_speed=60 * RPM), 8.0, dict(drive_speed=70 * RPM)),
+    (
+        "fe_tanh_rational",
+        dict(model="fe", friction_law="tanh_rational", pipe_length=1000.0, collar_length=200.0, drive_speed=60 * RPM),
+        4.0,
+        dict(drive_speed=70 * RPM),
+    ),
+    (
+        "fe_karnopp_modes",
+        dict(model="fe", pipe_length=1000.0, collar_length=200.0, fe_modes=12, drive_speed=60 * RPM),
+        8.0,
+        dict(drive_speed=70 * RPM),
+    ),
 ]
 
 
@@ -72,9 +123,11 @@ def run_case(session_class, start, stop, change, step=1e-3):
 
 def record(out, fmu):
     import os
+
     if fmu:
         os.environ["DRILLSIM_FMU"] = str(Path(fmu).resolve())
     from fmu_session import Drillstring
+
     traces = {}
     for name, start, stop, change in CASES:
         traces[name] = run_case(Drillstring, start, stop, change)
@@ -98,8 +151,10 @@ def compare(a_path, b_path):
             else:
                 d = np.abs(x[:, j] - y[:, j])
                 i = int(np.nanargmax(d))
-                print(f"{name:24s} {out:16s} max |diff| {d[i]:.3e} at row {i}, first at row "
-                      f"{int(np.argmax(x[:, j].view(np.uint64) != y[:, j].view(np.uint64)))}")
+                print(
+                    f"{name:24s} {out:16s} max |diff| {d[i]:.3e} at row {i}, first at row "
+                    f"{int(np.argmax(x[:, j].view(np.uint64) != y[:, j].view(np.uint64)))}"
+                )
                 differs = True
     return 1 if differs else 0
 

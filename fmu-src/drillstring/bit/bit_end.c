@@ -4,7 +4,10 @@
 
 #include "drillstring/bit/bit_end.h"
 
-static double applied(const BitEnd *b, double t, const double *y) { return b->drive->applied_torque(b->model, t, y, 0.0); }
+static double applied(const BitEnd *b, double t, const double *y)
+{
+    return b->drive->applied_torque(b->model, t, y, 0.0);
+}
 
 int bit_end_init(BitEnd *b, Instance *inst, const BitDrive *drive, void *model, double t0, double dt)
 {
@@ -112,8 +115,9 @@ int bit_end_set_root_directions(const BitEnd *b, Integrator *loop)
 
 static const char *mode_name(const BitEnd *b)
 {
-    return b->mode == MODE_STICK ? "stick" : b->mode == MODE_SLIP ? (b->dir > 0 ? "slip forward" : "slip backward")
-                                                                   : "free";
+    return b->mode == MODE_STICK  ? "stick"
+           : b->mode == MODE_SLIP ? (b->dir > 0 ? "slip forward" : "slip backward")
+                                  : "free";
 }
 
 static const char *contact_name(Contact c)
@@ -137,9 +141,8 @@ static double static_torque_at_rest(BitEnd *b, double t, const double *y)
 static void log_changes(BitEnd *b, double t, const double *y, BitMode mode, int dir, Contact contact)
 {
     if (b->mode != mode || b->dir != dir)
-        instance_log(b->inst, fmi2OK, LOG_EVENTS,
-                     "t = %.9g s: bit %s -> %s (applied torque %.6g N.m, static %.6g N.m)", t,
-                     mode == MODE_STICK ? "stick" : "slip", mode_name(b), applied(b, t, y),
+        instance_log(b->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s (applied torque %.6g N.m, static %.6g N.m)",
+                     t, mode == MODE_STICK ? "stick" : "slip", mode_name(b), applied(b, t, y),
                      static_torque_at_rest(b, t, y));
     if (CONTACT_ENGAGEMENT(b->contact) != CONTACT_ENGAGEMENT(contact))
         instance_log(b->inst, fmi2OK, LOG_EVENTS, "t = %.9g s: bit %s -> %s", t, contact_name(contact),
@@ -180,8 +183,7 @@ void bit_end_handle_root(BitEnd *b, double t, double *y, const int *info)
     if (b->law->nroots) b->contact = b->law->after_root(&b->rock, b->contact, info + b->kroot);
     if (b->has_stick && (info[0] || info[1])) {
         y[b->iw] = 0.0; /* slipping: entered the band, the bit counts as at rest; stuck: it is at rest */
-        if (mode == MODE_STICK)
-            slide_towards_applied(b, t, y);
+        if (mode == MODE_STICK) slide_towards_applied(b, t, y);
         else
             bit_end_settle(b, t, y);
     }
@@ -227,8 +229,7 @@ double bit_end_stop_time(const BitEnd *b, double ts, const double *y)
 int bit_end_steady(BitEnd *b, double omega, int hook_holds_load, double hook_damping, BitLoad *L)
 {
     Contact mode;
-    if (!b->axial || !b->law->steady(&b->rock, omega, b->hook_speed, hook_holds_load, hook_damping, L, &mode))
-        return 0;
+    if (!b->axial || !b->law->steady(&b->rock, omega, b->hook_speed, hook_holds_load, hook_damping, L, &mode)) return 0;
     b->contact = mode;
     return 1;
 }

@@ -35,15 +35,15 @@ typedef struct {
     const FrictionLawOps *friction_law;
     BitRock rock;
     Friction friction;
-    int axial;           /* the law moves the bit axially */
-    int has_stick;       /* the bit can stick: Karnopp roots 0 and 1 */
-    int kroot, nroots;   /* first contact root, all roots */
+    int axial;         /* the law moves the bit axially */
+    int has_stick;     /* the bit can stick: Karnopp roots 0 and 1 */
+    int kroot, nroots; /* first contact root, all roots */
     /* state indices of the bit's speed and angle, and (axial) of its gap u = x - z
      * below the rock frame and its axial velocity */
     int iw, ith, iu, iv;
-    BitMode mode;        /* MODE_FREE: a friction law without a stick phase */
-    int dir;             /* MODE_SLIP: +1/-1, the sliding direction */
-    Contact contact;     /* the bit-rock law's contact mode */
+    BitMode mode;    /* MODE_FREE: a friction law without a stick phase */
+    int dir;         /* MODE_SLIP: +1/-1, the sliding direction */
+    Contact contact; /* the bit-rock law's contact mode */
     /* the rock frame z(t) = z_hook0 + hook_speed (t - t_hook) moves with the hook */
     double hook_speed, t_hook, z_hook0;
     DepthRecord depth;
@@ -60,7 +60,10 @@ void bit_end_free(BitEnd *b);
 void bit_end_rebase_hook(BitEnd *b, double t, double v);
 
 /* inline: the right-hand side and root functions ask for these at every evaluation */
-static inline double bit_end_hook_depth(const BitEnd *b, double t) { return b->z_hook0 + b->hook_speed * (t - b->t_hook); }
+static inline double bit_end_hook_depth(const BitEnd *b, double t)
+{
+    return b->z_hook0 + b->hook_speed * (t - b->t_hook);
+}
 
 static inline double bit_end_depth(const BitEnd *b, double t, const double *y)
 {

@@ -16,33 +16,33 @@
 /* contact mode: the engagement (two low bits) and, for rgd, the cutting state */
 enum { CONTACT_OFF = 0, CONTACT_PARTIAL = 1, CONTACT_FULL = 2, CUT_RAMP = 4, CUT_NONE = 8 };
 typedef int Contact;
-#define CONTACT_ENGAGEMENT(c) ((c) & 3)
+#define CONTACT_ENGAGEMENT(c) ((c)&3)
 
 /* the parameters of the bit-rock laws; a law reads its own, the rest stay zero
  * (models compare and save the struct as bytes) */
 typedef struct {
-    int law;             /* BitRockLawOps */
-    double wob0;         /* wob_setpoint: imposed or nominal WOB [N] */
-    double kf, s0;       /* formation_contact: stiffness [N/m], lobe amplitude [m] */
+    int law;       /* BitRockLawOps */
+    double wob0;   /* wob_setpoint: imposed or nominal WOB [N] */
+    double kf, s0; /* formation_contact: stiffness [N/m], lobe amplitude [m] */
     int lobes;
-    int blades;          /* rgd */
+    int blades; /* rgd */
     double a, eps, zeta, sigma, wear, mu, gamma, d_contact, cut_band;
 } BitRock;
 
 /* the parameters of the friction laws (karnopp_band: the bit end's Karnopp band) */
 typedef struct {
-    int law;             /* FrictionLawOps */
-    double radius;       /* bit radius [m] */
+    int law;                             /* FrictionLawOps */
+    double radius;                       /* bit radius [m] */
     double mu_static, mu_coulomb, decay; /* Karnopp-Stribeck [1], [1], [s/rad] */
-    double band;         /* Karnopp band [rad/s] */
+    double band;                         /* Karnopp band [rad/s] */
     double k, alpha1, alpha2;            /* tanh_rational [m], [1], [1] */
 } Friction;
 
 /* the bit's state as a bit-rock law sees it */
 typedef struct {
-    double e;            /* engagement: penetration (formation_contact) or depth of cut (rgd) [m] */
-    double w, v;         /* bit speed (0 when stuck) [rad/s], bit axial velocity (down) [m/s] */
-    double wob;          /* the law's WOB [N] */
+    double e;    /* engagement: penetration (formation_contact) or depth of cut (rgd) [m] */
+    double w, v; /* bit speed (0 when stuck) [rad/s], bit axial velocity (down) [m/s] */
+    double wob;  /* the law's WOB [N] */
 } BitLoad;
 
 /* the most contact roots any bit-rock law has (rgd) */
@@ -50,9 +50,9 @@ typedef struct {
 
 typedef struct {
     const char *name;
-    int axial;           /* the bit moves axially: the law gives the WOB from its engagement (else W = wob0) */
-    int nroots;          /* contact root functions */
-    int holds_torque;    /* the law gives the torque on bit itself and holds the bit at rest (rgd) */
+    int axial;        /* the bit moves axially: the law gives the WOB from its engagement (else W = wob0) */
+    int nroots;       /* contact root functions */
+    int holds_torque; /* the law gives the torque on bit itself and holds the bit at rest (rgd) */
     void (*read)(BitRock *b, const Instance *inst);
     /* checks of its parameters beyond the table's limits (logs, returns non-zero) */
     int (*validate)(Instance *inst);
@@ -86,7 +86,7 @@ typedef struct {
 
 typedef struct {
     const char *name;
-    int has_stick;       /* a static friction to overcome: the bit sticks (Karnopp) */
+    int has_stick; /* a static friction to overcome: the bit sticks (Karnopp) */
     void (*read)(Friction *f, const Instance *inst);
     int (*validate)(Instance *inst);
     /* largest static friction torque [N.m] at weight on bit wob [N] */

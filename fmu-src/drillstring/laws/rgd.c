@@ -109,9 +109,11 @@ static Contact rgd_after_root(const BitRock *b, Contact mode, const int *info)
     int c = CONTACT_ENGAGEMENT(mode), cut = mode & (CUT_RAMP | CUT_NONE);
     (void)b;
     if (info[0]) c = info[0] > 0 ? CONTACT_PARTIAL : CONTACT_OFF;
-    else if (info[1]) c = info[1] > 0 ? CONTACT_FULL : CONTACT_PARTIAL;
+    else if (info[1])
+        c = info[1] > 0 ? CONTACT_FULL : CONTACT_PARTIAL;
     if (info[2]) cut = info[2] > 0 ? 0 : CUT_RAMP;
-    else if (info[3]) cut = info[3] > 0 ? CUT_RAMP : CUT_NONE;
+    else if (info[3])
+        cut = info[3] > 0 ? CUT_RAMP : CUT_NONE;
     return c | cut;
 }
 
@@ -120,8 +122,10 @@ static Contact rgd_contact_of(const BitRock *b, const BitLoad *L, double load)
     double dir = cutting_direction(b, L->w, L->v);
     int cut = dir >= 0 ? 0 : dir > -b->zeta * b->cut_band ? CUT_RAMP : CUT_NONE, c;
     if (!law_engaged(L, load)) c = CONTACT_OFF;
-    else if (L->e < b->d_contact) c = CONTACT_PARTIAL;
-    else c = CONTACT_FULL;
+    else if (L->e < b->d_contact)
+        c = CONTACT_PARTIAL;
+    else
+        c = CONTACT_FULL;
     return c | cut;
 }
 
@@ -132,8 +136,8 @@ static double rgd_room(const BitRock *b, const DepthRecord *d, double phi)
 
 /* Fed at v, the depth of cut is 2 pi v / omega.  Under a hook that holds a load,
  * the depth of cut whose WOB carries W0 + c (V - v), v = omega d / (2 pi). */
-static int rgd_steady(const BitRock *b, double omega, double feed, int hook_holds_load, double hook_damping,
-                      BitLoad *L, Contact *mode)
+static int rgd_steady(const BitRock *b, double omega, double feed, int hook_holds_load, double hook_damping, BitLoad *L,
+                      Contact *mode)
 {
     double e, v = feed;
     if (!(omega > 0)) return 0;

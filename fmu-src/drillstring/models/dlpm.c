@@ -49,21 +49,21 @@ enum { W_BIT, THETA_BIT, W_TOP, THETA_TOP, MAX_STATES = 6 };
 typedef struct {
     Instance *inst;
     Line tor, ax;
-    int axial;                  /* the axial line and the BHA mass are simulated */
-    double compliance;          /* sum L/(G J) [rad/(N.m)] */
-    double delay_min, dt;       /* shortest delay of both lines, wave sample spacing [s] */
+    int axial;            /* the axial line and the BHA mass are simulated */
+    double compliance;    /* sum L/(G J) [rad/(N.m)] */
+    double delay_min, dt; /* shortest delay of both lines, wave sample spacing [s] */
     /* lumped ends and bit */
     int torque_mode;
     double Jb, Cb, Jd, Cd;
-    double Mb, Cab, weight;     /* axial BHA mass [kg], damping [N.s/m], weight of string and BHA [N] */
+    double Mb, Cab, weight; /* axial BHA mass [kg], damping [N.s/m], weight of string and BHA [N] */
     BitEnd bit;
-    HeldInputs held;            /* over the current step (hook_speed: the bit end's) */
+    HeldInputs held; /* over the current step (hook_speed: the bit end's) */
     /* state */
     Integrator loop;
-    int n, iu, iv;              /* CVODE states */
-    double y[MAX_STATES];       /* at the last communication point */
-    double theta_top;           /* speed mode: surface angle, exact for held speeds */
-    double held_static_torque;  /* held stuck: the static friction the applied torque must exceed */
+    int n, iu, iv;             /* CVODE states */
+    double y[MAX_STATES];      /* at the last communication point */
+    double theta_top;          /* speed mode: surface angle, exact for held speeds */
+    double held_static_torque; /* held stuck: the static friction the applied torque must exceed */
     double t_comm;
 } Dlpm;
 
@@ -221,8 +221,7 @@ static double find_break_away(Dlpm *m, const double *y, double ta, double tb)
             int i;
             for (i = 0; i < 100 && hi - lo > 4e-16 * fabs(hi) + 1e-300; i++) {
                 double mid = 0.5 * (lo + hi);
-                if (fabs(applied_torque(m, mid, y, 0.0)) > Ts)
-                    hi = mid;
+                if (fabs(applied_torque(m, mid, y, 0.0)) > Ts) hi = mid;
                 else
                     lo = mid;
             }
@@ -263,8 +262,9 @@ static void take_inputs(Dlpm *m, const Instance *inst)
 /* inputs that enter the ODEs directly force a restart at the communication point */
 static int rhs_inputs_changed(const Dlpm *m, const Instance *inst)
 {
-    return m->held.mud_torque != V(inst, mud_torque) || (m->torque_mode && m->held.drive_torque != V(inst, drive_torque)) ||
-           bit_end_laws_differ(&m->bit, inst) || (m->axial && V(inst, hook_speed) != m->bit.hook_speed);
+    return m->held.mud_torque != V(inst, mud_torque) ||
+           (m->torque_mode && m->held.drive_torque != V(inst, drive_torque)) || bit_end_laws_differ(&m->bit, inst) ||
+           (m->axial && V(inst, hook_speed) != m->bit.hook_speed);
 }
 
 static int restart_at_comm_point(Dlpm *m)
@@ -393,7 +393,8 @@ static int dlpm_validate(Instance *inst)
     int bad = 0, axial = V(inst, bit_rock_law) != BitRockLaw_imposed_wob;
     double rho = V(inst, density), G = V(inst, shear_modulus), E = V(inst, youngs_modulus), delay_min;
     bad |= string_validate(inst);
-    bad |= instance_require(inst, V(inst, bha_inertia) > 0, "bha_inertia = %g kg.m2: must be > 0", V(inst, bha_inertia));
+    bad |= instance_require(inst, V(inst, bha_inertia) > 0, "bha_inertia = %g kg.m2: must be > 0",
+                            V(inst, bha_inertia));
     bad |= laws_validate(inst, "dlpm", 1);
     if (bad) return 1;
     {
@@ -403,8 +404,8 @@ static int dlpm_validate(Instance *inst)
             delay_min = fmin(delay_min, line_shortest_delay(V(inst, pipe_length) * ta, V(inst, collar_length) * ta));
     }
     return instance_require(inst, V(inst, wave_sample_time) <= delay_min / 8,
-                   "wave_sample_time = %g s: must be at most 1/8 of the shortest wave delay (%g s)",
-                   V(inst, wave_sample_time), delay_min / 8);
+                            "wave_sample_time = %g s: must be at most 1/8 of the shortest wave delay (%g s)",
+                            V(inst, wave_sample_time), delay_min / 8);
 }
 
 static void dlpm_free(void *model)

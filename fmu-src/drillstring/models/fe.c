@@ -201,19 +201,19 @@ static int fe_validate(Instance *inst)
     bad |= string_validate(inst);
     if (V(inst, collar_length) > 0)
         bad |= instance_require(inst, V(inst, fe_collar_elements) >= 1,
-                       "fe_collar_elements = %g: must be >= 1 when collar_length = %g m > 0",
-                       V(inst, fe_collar_elements), V(inst, collar_length));
+                                "fe_collar_elements = %g: must be >= 1 when collar_length = %g m > 0",
+                                V(inst, fe_collar_elements), V(inst, collar_length));
     bad |= laws_validate(inst, "fe", 0);
     for (s = 0; s < MAX_STABILIZERS; s++) {
         double h = inst->values[VR_stabilizer_1_height + s];
-        bad |= instance_require(inst, h < length, "stabilizer_%d_height = %g m: must be below the string length %g m", s + 1,
-                       h, length);
+        bad |= instance_require(inst, h < length, "stabilizer_%d_height = %g m: must be below the string length %g m",
+                                s + 1, h, length);
     }
     {
         int ne = (int)V(inst, fe_pipe_elements) + (V(inst, collar_length) > 0 ? (int)V(inst, fe_collar_elements) : 0);
         bad |= instance_require(inst, V(inst, fe_modes) <= ne,
-                       "fe_modes = %g: must be at most the number of elements (%d), the number of axial modes",
-                       V(inst, fe_modes), ne);
+                                "fe_modes = %g: must be at most the number of elements (%d), the number of axial modes",
+                                V(inst, fe_modes), ne);
     }
     return bad;
 }

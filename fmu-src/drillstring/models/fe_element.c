@@ -7,19 +7,20 @@
 
 /* rows of the interpolation at one point: q -> field value */
 typedef struct {
-    double u[N], du[N];       /* u, u' */
-    double v[N], w[N];        /* lateral displacements */
-    double tz[N], ty[N];      /* theta_z = v', theta_y = -w' */
-    double d2v[N], d2w[N];    /* v'', w'' */
-    double phi[N], dphi[N];   /* phi, phi' */
+    double u[N], du[N];     /* u, u' */
+    double v[N], w[N];      /* lateral displacements */
+    double tz[N], ty[N];    /* theta_z = v', theta_y = -w' */
+    double d2v[N], d2w[N];  /* v'', w'' */
+    double phi[N], dphi[N]; /* phi, phi' */
 } Shape;
 
 static void shape_at(double xi, double l, Shape *s)
 {
     /* Hermite cubics on [0, l] for (value, slope) at both ends, and derivatives */
-    double h[4] = {1 - 3 * xi * xi + 2 * xi * xi * xi, l * (xi - 2 * xi * xi + xi * xi * xi), 3 * xi * xi - 2 * xi * xi * xi,
-                   l * (-xi * xi + xi * xi * xi)};
-    double dh[4] = {(-6 * xi + 6 * xi * xi) / l, 1 - 4 * xi + 3 * xi * xi, (6 * xi - 6 * xi * xi) / l, -2 * xi + 3 * xi * xi};
+    double h[4] = {1 - 3 * xi * xi + 2 * xi * xi * xi, l * (xi - 2 * xi * xi + xi * xi * xi),
+                   3 * xi * xi - 2 * xi * xi * xi, l * (-xi * xi + xi * xi * xi)};
+    double dh[4] = {(-6 * xi + 6 * xi * xi) / l, 1 - 4 * xi + 3 * xi * xi, (6 * xi - 6 * xi * xi) / l,
+                    -2 * xi + 3 * xi * xi};
     double d2h[4] = {(-6 + 12 * xi) / (l * l), (-4 + 6 * xi) / l, (6 - 12 * xi) / (l * l), (-2 + 6 * xi) / l};
     /* v = h0 v1 + h1 tz1 + h2 v2 + h3 tz2;  w = h0 w1 - h1 ty1 + h2 w2 - h3 ty2 */
     const int iv[4] = {FE_V, FE_TZ, FE_NODE_DOFS + FE_V, FE_NODE_DOFS + FE_TZ};
@@ -169,8 +170,7 @@ void fe_element_coupling_force(const FeElement *el, const FeMaterial *mat, const
     }
 }
 
-void fe_element_coupling_mass(const FeElement *el, const FeMaterial *mat, const double *q, const double *a,
-                              double *out)
+void fe_element_coupling_mass(const FeElement *el, const FeMaterial *mat, const double *q, const double *a, double *out)
 {
     double l = el->length, rj = mat->density * el->polar;
     int p;

@@ -20,7 +20,8 @@ double peak_speed(const FrictionLawOps *law, const Friction *f)
     for (i = 0; i < 60; i++) { /* golden section on [lo, hi] */
         double a = hi - 0.618033988749895 * (hi - lo), b = lo + 0.618033988749895 * (hi - lo);
         if (law->smooth_torque(f, 1.0, a, NULL) > law->smooth_torque(f, 1.0, b, NULL)) hi = b;
-        else lo = a;
+        else
+            lo = a;
     }
     return 0.5 * (lo + hi);
 }
@@ -190,8 +191,7 @@ static void rhs_reduced_axial_torsional(Fe *m, double t, const double *y, double
     for (i = 0; i < m->nm; i++) acc[i] = -m->lambda[i] * y[i];
     modal_add(m, m->bit_phi, -(bit_torque(m, wob, w_bit, NULL) + m->cb * w_bit + m->mud_torque), acc);
     modal_add(m, m->bit_u, -(wob - m->wob_static), acc);
-    if (m->torque_mode)
-        modal_add(m, m->top_phi, m->drive_torque - m->cd * modal_row(m, m->top_phi, y + m->nm), acc);
+    if (m->torque_mode) modal_add(m, m->top_phi, m->drive_torque - m->cd * modal_row(m, m->top_phi, y + m->nm), acc);
 }
 
 int rhs(double t, const double *y, double *ydot, void *user)
@@ -257,8 +257,7 @@ int lin_setup(double t, const double *y, double gamma, void *user)
     m->gamma = gamma;
     if (!m->reduced) {
         size_t k;
-        for (k = 0; k < m->active.total; k++)
-            m->A[k] = m->M[k] + gamma * omega_g * m->G[k] + gamma * gamma * m->K[k];
+        for (k = 0; k < m->active.total; k++) m->A[k] = m->M[k] + gamma * omega_g * m->G[k] + gamma * gamma * m->K[k];
         *blocks_at(&m->active, m->A, m->bit_phi, m->bit_phi) += gamma * slope;
         if (m->torque_mode) *blocks_at(&m->active, m->A, m->top_phi, m->top_phi) += gamma * m->cd;
         return blocks_lu(&m->active, m->A) ? 1 : 0;
@@ -335,7 +334,8 @@ void fill_outputs(Fe *m, Instance *inst, double t)
     } else {
         nodal(m, m->y, m->x, m->v);
         if (m->reduced) expand(m, m->yd + m->nm, m->a);
-        else if (m->na < m->n) memset(m->a + m->na, 0, (size_t)(m->n - m->na) * sizeof *m->a);
+        else if (m->na < m->n)
+            memset(m->a + m->na, 0, (size_t)(m->n - m->na) * sizeof *m->a);
     }
     theta_bit = m->theta_ref + m->x[m->bit_phi];
     w_bit = m->drive_speed + m->v[m->bit_phi];

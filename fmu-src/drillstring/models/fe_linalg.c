@@ -95,7 +95,8 @@ void blocks_matvec(const BlockLayout *l, const double *a, const double *x, doubl
     for (b = 0; b < l->count; b++) {
         int o = l->offset[b], n = l->size[b];
         if (all_zero(x + o, n)) memset(y + o, 0, (size_t)n * sizeof *y);
-        else band_matvec(n, l->bw[b], a + l->start[b], x + o, y + o);
+        else
+            band_matvec(n, l->bw[b], a + l->start[b], x + o, y + o);
     }
 }
 

@@ -79,7 +79,8 @@ int build_mesh(Fe *m, Instance *inst)
                 int fixed = 0;
                 if (family_of(j) != f) continue;
                 if (i == 0) fixed = !(j == FE_PHI && m->torque_mode);
-                else if (locked[i] && (j == FE_V || j == FE_W)) fixed = 1;
+                else if (locked[i] && (j == FE_V || j == FE_W))
+                    fixed = 1;
                 if (fixed) continue;
                 m->local_of[m->n] = j;
                 m->free_of[6 * i + j] = m->n++;

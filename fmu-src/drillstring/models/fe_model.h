@@ -26,21 +26,21 @@ typedef struct {
     int ne, nn;
     FeElement *el;
     FeMaterial mat;
-    double *me, *ke;           /* element matrices, 144 each */
-    int *free_of;              /* global dof (6 node + local) -> free index or -1 */
-    int *local_of;             /* free index -> local dof (FE_U ... FE_PHI) */
-    int n;                     /* free dofs, numbered family by family: axial, torsion, bending */
-    BlockLayout layout;        /* the linear system is block-diagonal: one band block per family */
+    double *me, *ke;             /* element matrices, 144 each */
+    int *free_of;                /* global dof (6 node + local) -> free index or -1 */
+    int *local_of;               /* free index -> local dof (FE_U ... FE_PHI) */
+    int n;                       /* free dofs, numbered family by family: axial, torsion, bending */
+    BlockLayout layout;          /* the linear system is block-diagonal: one band block per family */
     int bit_phi, bit_u, top_phi; /* free indices; top_phi = -1 in speed mode */
-    double *M, *K, *G, *Mlu;   /* block-band (layout); G per unit spin speed */
+    double *M, *K, *G, *Mlu;     /* block-band (layout); G per unit spin speed */
     double weight, neutral_height;
     double mass_family[FAMILIES];
     /* Without a lateral initial deflection the bending DOFs stay exactly zero (every
      * bending force is proportional to a bending coordinate), so only the axial and
      * torsional families are integrated: na nodal DOFs, or nm modes. */
     int lateral;
-    int buckled;               /* the bending stiffness is not positive definite */
-    BlockLayout active;        /* the integrated blocks */
+    int buckled;        /* the bending stiffness is not positive definite */
+    BlockLayout active; /* the integrated blocks */
     int na;
     /* reduced order */
     int reduced;
@@ -50,7 +50,7 @@ typedef struct {
     double *Gm;                /* bending block of Phi^T G Phi */
     double *phi_bit, *phi_top; /* nm: rows of Phi at bit_phi, top_phi */
     /* Newton system */
-    double *A;                 /* block-band (full) or dense nm x nm (reduced) */
+    double *A; /* block-band (full) or dense nm x nm (reduced) */
     int *pivot;
     double gamma;
     /* drive, bit and inputs */
@@ -64,14 +64,14 @@ typedef struct {
     double drive_speed, theta_ref; /* speed mode (torque mode: 0): held table speed, top angle at t_comm */
     double hook_speed, hook_u;     /* held hook speed and hook displacement at t_comm */
     double wob_setpoint, mud_torque, drive_torque;
-    double wob_static;             /* wob_setpoint at initialization */
-    double omega_bending;        /* table speed of the bending frequencies */
+    double wob_static;    /* wob_setpoint at initialization */
+    double omega_bending; /* table speed of the bending frequencies */
     int bending_done;
     double bending[6];
     /* state */
     Integrator loop;
-    int ns;                      /* CVODE states: 2 na or 2 nm */
-    double *y;                   /* at t_comm */
+    int ns;    /* CVODE states: 2 na or 2 nm */
+    double *y; /* at t_comm */
     double t_comm;
     /* work, n each (yd: ns) */
     double *x, *v, *a, *f, *r, *tmp, *yd;
@@ -79,7 +79,10 @@ typedef struct {
 
 static inline double *zeros(size_t n) { return (double *)calloc(n ? n : 1, sizeof(double)); }
 
-static inline int family_of(int local) { return local == FE_U ? FAMILY_AXIAL : local == FE_PHI ? FAMILY_TORSION : FAMILY_BENDING; }
+static inline int family_of(int local)
+{
+    return local == FE_U ? FAMILY_AXIAL : local == FE_PHI ? FAMILY_TORSION : FAMILY_BENDING;
+}
 
 /* fe_equations.c */
 double peak_speed(const FrictionLawOps *law, const Friction *f);

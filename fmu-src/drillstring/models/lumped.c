@@ -44,13 +44,13 @@
 typedef struct {
     Instance *inst;
     /* chain */
-    int n;                                  /* discs */
+    int n; /* discs */
     double J[MAX_DISCS], k[MAX_DISCS], c[MAX_DISCS], cg[MAX_DISCS];
     int torque_mode;
-    int iw[MAX_DISCS], ith[MAX_DISCS];      /* state index of each disc's speed and angle, -1: prescribed */
+    int iw[MAX_DISCS], ith[MAX_DISCS]; /* state index of each disc's speed and angle, -1: prescribed */
     /* axial */
-    int axial;                              /* the bit mass is integrated */
-    int iu, iv;                             /* states u = x - z and v = x' */
+    int axial;  /* the bit mass is integrated */
+    int iu, iv; /* states u = x - z and v = x' */
     double M, ka, ca;
     BitEnd bit;
     /* inputs held over the step (hook_speed: the bit end's); the top angle is an
@@ -60,7 +60,7 @@ typedef struct {
     /* state */
     Integrator loop;
     int nstates;
-    double y[MAX_STATES];                   /* at the last communication point */
+    double y[MAX_STATES]; /* at the last communication point */
     double t_comm, t0, dt;
 } Lumped;
 
@@ -141,7 +141,10 @@ static int rhs(double t, const double *y, double *ydot, void *user)
 
 /* ---- the integration loop's hooks --------------------------------------------------- */
 
-static int mode_settings(void *model) { return bit_end_set_root_directions(&((Lumped *)model)->bit, &((Lumped *)model)->loop); }
+static int mode_settings(void *model)
+{
+    return bit_end_set_root_directions(&((Lumped *)model)->bit, &((Lumped *)model)->loop);
+}
 
 /* Record the depth on its grid up to t_limit from the dense output (valid over
  * the solver's last step: called before every step that would move it on). */
@@ -157,7 +160,10 @@ static int record_to(Lumped *m, double t_limit)
     }
 }
 
-static int record(void *model, double t_known, double t_end) { return record_to((Lumped *)model, fmin(t_known, t_end)); }
+static int record(void *model, double t_known, double t_end)
+{
+    return record_to((Lumped *)model, fmin(t_known, t_end));
+}
 
 static int handle_root(void *model, double t, double *y, const int *info)
 {
@@ -178,8 +184,9 @@ static const IntegratorHooks CHAIN_HOOKS = {record, handle_root, mode_settings, 
 static int inputs_differ(const Lumped *m, const Instance *inst)
 {
     return (!m->torque_mode && m->held.drive_speed != V(inst, drive_speed)) ||
-           (m->torque_mode && m->held.drive_torque != V(inst, drive_torque)) || m->held.mud_torque != V(inst, mud_torque) ||
-           m->bit.hook_speed != V(inst, hook_speed) || bit_end_laws_differ(&m->bit, inst);
+           (m->torque_mode && m->held.drive_torque != V(inst, drive_torque)) ||
+           m->held.mud_torque != V(inst, mud_torque) || m->bit.hook_speed != V(inst, hook_speed) ||
+           bit_end_laws_differ(&m->bit, inst);
 }
 
 static int restart_at_comm_point(Lumped *m)
@@ -301,13 +308,13 @@ static int lumped_validate(Instance *inst)
     int bad = 0, n = chain_length(inst), i;
     int speed_mode = V(inst, drive_mode) == DriveMode_speed;
     bad |= instance_require(inst, n >= (speed_mode ? 2 : 1),
-                   "lumped_inertia_%d = %g kg.m2: the chain needs %s (the first zero inertia ends it)", n + 1,
-                   n < MAX_DISCS ? inst->values[VR_lumped_inertia_1 + n] : 0.0,
-                   speed_mode ? "a driven disc and a bit disc in speed mode" : "at least one disc");
+                            "lumped_inertia_%d = %g kg.m2: the chain needs %s (the first zero inertia ends it)", n + 1,
+                            n < MAX_DISCS ? inst->values[VR_lumped_inertia_1 + n] : 0.0,
+                            speed_mode ? "a driven disc and a bit disc in speed mode" : "at least one disc");
     for (i = 0; i + 1 < n; i++)
         bad |= instance_require(inst, inst->values[VR_lumped_stiffness_1 + i] > 0,
-                       "lumped_stiffness_%d = %g N.m/rad: must be > 0 between discs %d and %d of the chain", i + 1,
-                       inst->values[VR_lumped_stiffness_1 + i], i + 1, i + 2);
+                                "lumped_stiffness_%d = %g N.m/rad: must be > 0 between discs %d and %d of the chain",
+                                i + 1, inst->values[VR_lumped_stiffness_1 + i], i + 1, i + 2);
     bad |= laws_validate(inst, "lumped", 1);
     return bad;
 }
@@ -408,7 +415,8 @@ static int steady_start(Lumped *m, double omega)
     for (i = b - 1; i >= 0; i--) {
         angle += torque / m->k[i];
         if (m->ith[i] >= 0) m->y[m->ith[i]] = angle;
-        else m->theta_top0 = angle;
+        else
+            m->theta_top0 = angle;
         torque += m->cg[i] * omega;
     }
     for (i = 0; i < m->n; i++)

@@ -18,8 +18,8 @@ int model_state_get_head(Instance *inst, Reader *r, const char *model, long vers
 {
     long saved = get_int(r);
     if (saved != version) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state was saved in state version %ld, not %ld",
-                     model, saved, version);
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state was saved in state version %ld, not %ld", model,
+                     saved, version);
         return 1;
     }
     *t_comm = get_double(r);

@@ -15,8 +15,8 @@ typedef struct {
     double *t, *key, *value;
     size_t begin, end; /* live samples are [begin, end) */
     size_t capacity;
-    size_t cursor;     /* where the last query was answered: queries move slowly */
-    double span;       /* how far behind the last key queries may reach */
+    size_t cursor; /* where the last query was answered: queries move slowly */
+    double span;   /* how far behind the last key queries may reach */
 } DelayBuffer;
 
 /* Empty buffer that keeps keys down to (last key - span). */

@@ -38,8 +38,7 @@ int line_frequencies(const LineSection *sections, int n_sections, double tip_ine
             int it;
             for (it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
                 double mid = 0.5 * (lo + hi), fm = frequency_function(sections, n_sections, tip_inertia, mid);
-                if ((fm < 0) == (flo < 0))
-                    lo = mid, flo = fm;
+                if ((fm < 0) == (flo < 0)) lo = mid, flo = fm;
                 else
                     hi = mid;
             }

@@ -106,8 +106,7 @@ static double collar_down(const Edges *e, double s)
     return l->Tpc * edge_A(e, s - l->tau_p) + l->Rc * edge_B(e, s - l->tau_c);
 }
 
-static double integral_of_squares(const Edges *e, double dt, double t0, double t1,
-                                  double (*f)(const Edges *, double))
+static double integral_of_squares(const Edges *e, double dt, double t0, double t1, double (*f)(const Edges *, double))
 {
     int n = (int)ceil((t1 - t0) / dt), i;
     double h, sum;

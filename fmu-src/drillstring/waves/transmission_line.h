@@ -12,10 +12,10 @@
 
 typedef struct {
     int has_collar;
-    double Zp, Zc, Zb;          /* impedances: pipe, collar, bottom section */
-    double tau_p, tau_c;        /* one-way delays [s] */
-    double Rp, Tcp, Tpc, Rc;    /* joint: b_pipe = Rp a_pipe + Tcp b_collar; a_collar = Tpc a_pipe + Rc b_collar */
-    double delay_min;           /* shortest delay the waves are read back over */
+    double Zp, Zc, Zb;       /* impedances: pipe, collar, bottom section */
+    double tau_p, tau_c;     /* one-way delays [s] */
+    double Rp, Tcp, Tpc, Rc; /* joint: b_pipe = Rp a_pipe + Tcp b_collar; a_collar = Tpc a_pipe + Rc b_collar */
+    double delay_min;        /* shortest delay the waves are read back over */
     WaveHistory A, B;
 } Line;
 

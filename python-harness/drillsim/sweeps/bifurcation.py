@@ -37,11 +37,22 @@ from .spec import SweepError, check_keys, check_number, manifest, unit_conversio
 from .store import ResultStore
 from .worker import FmuPackage
 
-__all__ = ["bifurcation_settings", "find_peaks", "bifurcation_point", "run_bifurcation",
-           "read_bifurcation", "plot_bifurcation"]
+__all__ = [
+    "bifurcation_settings",
+    "find_peaks",
+    "bifurcation_point",
+    "run_bifurcation",
+    "read_bifurcation",
+    "plot_bifurcation",
+]
 
-_KEYS = {"parameter": "axis name", "variable": "FMU output", "unit": "text",
-         "max_peaks": "integer", "prominence": "number"}
+_KEYS = {
+    "parameter": "axis name",
+    "variable": "FMU output",
+    "unit": "text",
+    "max_peaks": "integer",
+    "prominence": "number",
+}
 
 
 def bifurcation_settings(spec, variable=None):
@@ -56,10 +67,10 @@ def bifurcation_settings(spec, variable=None):
     name = variable or table.get("variable", "bit_speed")
     var = variable_map(spec.md).get(name)
     if var is None or var.causality != "output" or var.type != "Real":
-        outputs = [v.name for v in spec.md.modelVariables
-                   if v.causality == "output" and v.type == "Real"]
-        raise SweepError(f"{where} variable {name!r} is not a Real output of the FMU "
-                         f"(choose one of {', '.join(outputs)})")
+        outputs = [v.name for v in spec.md.modelVariables if v.causality == "output" and v.type == "Real"]
+        raise SweepError(
+            f"{where} variable {name!r} is not a Real output of the FMU (choose one of {', '.join(outputs)})"
+        )
     unit = table.get("unit", var.displayUnit or var.unit or "")
     factor, offset, unit = unit_conversion(spec.md, var, unit, f"{where} unit")
     max_peaks = table.get("max_peaks", 300)
@@ -69,9 +80,16 @@ def bifurcation_settings(spec, variable=None):
     if not 0 <= prominence < 1:
         raise SweepError(f"{where} prominence = {prominence} must be in [0, 1)")
     si_unit = var.unit or (var.declaredType.unit if var.declaredType is not None else "") or ""
-    return {"parameter": parameter, "variable": name, "unit": unit, "factor": factor,
-            "offset": offset, "si_unit": si_unit, "max_peaks": max_peaks,
-            "prominence": prominence}
+    return {
+        "parameter": parameter,
+        "variable": name,
+        "unit": unit,
+        "factor": factor,
+        "offset": offset,
+        "si_unit": si_unit,
+        "max_peaks": max_peaks,
+        "prominence": prominence,
+    }
 
 
 def find_peaks(x, prominence=0.0):
@@ -79,11 +97,11 @@ def find_peaks(x, prominence=0.0):
     than both neighbours, standing out from the surrounding minima by at least
     ``prominence`` (absolute, units of x; scipy.signal.find_peaks' definition)."""
     import scipy.signal
+
     x = np.asarray(x, dtype=float)
     if x.size < 3:
         return np.zeros(0, dtype=int)
-    _, props = scipy.signal.find_peaks(x, prominence=prominence if prominence > 0 else None,
-                                       plateau_size=1)
+    _, props = scipy.signal.find_peaks(x, prominence=prominence if prominence > 0 else None, plateau_size=1)
     return np.asarray(props["left_edges"], dtype=int)
 
 
@@ -94,23 +112,37 @@ def bifurcation_point(package, base, overrides, settings):
     x = result[name]
     scale = float(np.max(np.abs(x))) if x.size else 0.0
     idx = find_peaks(x, settings["prominence"] * scale)
-    peaks = x[idx][-settings["max_peaks"]:]
+    peaks = x[idx][-settings["max_peaks"] :]
     steady = peaks.size == 0
     if steady:
         peaks = x[-1:]
-    return {"n_peaks": int(0 if steady else peaks.size), "steady": bool(steady),
-            "minimum": float(x.min()), "mean": float(x.mean()), "maximum": float(x.max()),
-            "peaks": " ".join(repr(float(p)) for p in peaks)}
+    return {
+        "n_peaks": int(0 if steady else peaks.size),
+        "steady": bool(steady),
+        "minimum": float(x.min()),
+        "mean": float(x.mean()),
+        "maximum": float(x.max()),
+        "peaks": " ".join(repr(float(p)) for p in peaks),
+    }
 
 
 def _columns(settings):
     u = settings["si_unit"]
-    return [("n_peaks", ""), ("steady", ""), ("minimum", u), ("mean", u), ("maximum", u),
-            ("peaks", u)]
+    return [("n_peaks", ""), ("steady", ""), ("minimum", u), ("mean", u), ("maximum", u), ("peaks", u)]
 
 
-def run_bifurcation(spec, out_dir, package=None, executor=None, progress=True, restart=False,
-                    retry_failed=False, max_points=None, variable=None, plot=True):
+def run_bifurcation(
+    spec,
+    out_dir,
+    package=None,
+    executor=None,
+    progress=True,
+    restart=False,
+    retry_failed=False,
+    max_points=None,
+    variable=None,
+    plot=True,
+):
     """Simulate every point of ``spec``, write ``bifurcation.csv`` and ``bifurcation.png``.
 
     Parameters as for :func:`drillsim.sweeps.sweep.run_sweep`; ``variable`` overrides
@@ -122,22 +154,35 @@ def run_bifurcation(spec, out_dir, package=None, executor=None, progress=True, r
         The summary of :func:`drillsim.sweeps.sweep.run_sweep` plus 'plots' and 'settings'.
     """
     from ..fmu import default_fmu_path
+
     package = package or FmuPackage.from_path(default_fmu_path())
     settings = bifurcation_settings(spec, variable)
     axes = spec.axes
     jobs = point_jobs(spec, settings)
     name = "bifurcation" if variable is None else f"bifurcation_{settings['variable']}"
     saved = {k: settings[k] for k in ("variable", "max_peaks", "prominence")}
-    store = ResultStore(Path(out_dir) / f"{name}.csv", [a.column for a in axes],
-                        _columns(settings), manifest("bifurcation", spec, package, saved))
-    summary = run_jobs(bifurcation_point, jobs, package, store, executor or ExecutorSpec(),
-                       progress=progress, restart=restart, retry_failed=retry_failed,
-                       max_points=max_points, desc=f"bifurcation: {spec.title}")
+    store = ResultStore(
+        Path(out_dir) / f"{name}.csv",
+        [a.column for a in axes],
+        _columns(settings),
+        manifest("bifurcation", spec, package, saved),
+    )
+    summary = run_jobs(
+        bifurcation_point,
+        jobs,
+        package,
+        store,
+        executor or ExecutorSpec(),
+        progress=progress,
+        restart=restart,
+        retry_failed=retry_failed,
+        max_points=max_points,
+        desc=f"bifurcation: {spec.title}",
+    )
     summary["settings"] = settings
     summary["plots"] = []
     if plot and summary["ok"] > 0:
-        summary["plots"] = [plot_bifurcation(store.path, spec, settings,
-                                             Path(out_dir) / f"{name}.png")]
+        summary["plots"] = [plot_bifurcation(store.path, spec, settings, Path(out_dir) / f"{name}.png")]
     return summary
 
 
@@ -152,10 +197,11 @@ def read_bifurcation(csv_path, spec, settings):
     ist, isd = header.index("status"), header.index("steady")
     out = []
     for r in body:
-        row = {a.name: (r[header.index(a.column)] if isinstance(a.values[0], str)
-                        else float(r[header.index(a.column)])) for a in spec.axes}
-        row["peaks"] = np.array([float(v) for v in r[ip].split()]) if r[ip] not in ("", "nan") \
-            else np.zeros(0)
+        row = {
+            a.name: (r[header.index(a.column)] if isinstance(a.values[0], str) else float(r[header.index(a.column)]))
+            for a in spec.axes
+        }
+        row["peaks"] = np.array([float(v) for v in r[ip].split()]) if r[ip] not in ("", "nan") else np.zeros(0)
         row["steady"] = r[isd] == "true"
         row["status"] = r[ist]
         out.append(row)
@@ -168,8 +214,18 @@ def plot_bifurcation(csv_path, spec, settings, path):
     par = spec.axis(settings["parameter"])
     others = [a for a in spec.axes if a.name != par.name]
     combos = list(itertools.product(*[a.values for a in others])) if others else [()]
-    colours = ["tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown",
-               "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
+    colours = [
+        "tab:blue",
+        "tab:red",
+        "tab:green",
+        "tab:purple",
+        "tab:orange",
+        "tab:brown",
+        "tab:pink",
+        "tab:olive",
+        "tab:cyan",
+        "tab:gray",
+    ]
     fig = Figure(figsize=(9, 5.5), layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
@@ -180,8 +236,12 @@ def plot_bifurcation(csv_path, spec, settings, path):
             if all(r[a.name] == v for a, v in zip(others, combo)):
                 xs.extend([r[par.name]] * r["peaks"].size)
                 ys.extend(r["peaks"] * f + o)
-        label = ", ".join(f"{a.name} = {v}{' ' + a.unit if a.unit and a.unit != '1' else ''}"
-                          for a, v in zip(others, combo)) or None
+        label = (
+            ", ".join(
+                f"{a.name} = {v}{' ' + a.unit if a.unit and a.unit != '1' else ''}" for a, v in zip(others, combo)
+            )
+            or None
+        )
         ax.scatter(xs, ys, s=5, color=colours[c % len(colours)], label=label, linewidths=0)
     if others:
         ax.legend(fontsize="small", markerscale=2.5, frameon=False)
@@ -189,9 +249,12 @@ def plot_bifurcation(csv_path, spec, settings, path):
     vu = settings["unit"]
     ax.set_ylabel(f"peaks of {settings['variable']}" + (f" [{vu}]" if vu else ""))
     ax.grid(True, lw=0.3)
-    ax.set_title(f"Bifurcation diagram: {spec.title}\npeaks of {settings['variable']} after "
-                 f"t = {spec.base.transient:g} s (to {spec.base.stop_time:g} s); one dot for a "
-                 "steady response", fontsize="medium")
+    ax.set_title(
+        f"Bifurcation diagram: {spec.title}\npeaks of {settings['variable']} after "
+        f"t = {spec.base.transient:g} s (to {spec.base.stop_time:g} s); one dot for a "
+        "steady response",
+        fontsize="medium",
+    )
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)

@@ -122,47 +122,75 @@ DIR/bifurcation.png (with --variable NAME: bifurcation_NAME.csv/.png).
 
 def _common(p):
     p.add_argument("sweep_file", metavar="SWEEP.toml", help="the sweep file")
-    p.add_argument("--out", metavar="DIR", default=None,
-                   help="result directory, created if missing (default: out/<sweep file name>)")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        default=None,
+        help="result directory, created if missing (default: out/<sweep file name>)",
+    )
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", metavar="N", type=int, default=None,
-                       help="local Dask worker processes (default: one per CPU; 0: no Dask, "
-                            "run the points in this process)")
-    where.add_argument("--scheduler", metavar="ADDR", default=None,
-                       help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
-    p.add_argument("--fmu", metavar="FILE", default=None,
-                   help="FMU to run (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)")
-    p.add_argument("--restart", action="store_true",
-                   help="discard earlier results in DIR instead of resuming")
-    p.add_argument("--retry-failed", action="store_true",
-                   help="run points with status 'failed' again")
-    p.add_argument("--max-points", metavar="N", type=int, default=None,
-                   help="stop after N new points (run a sweep in chunks)")
+    where.add_argument(
+        "--workers",
+        metavar="N",
+        type=int,
+        default=None,
+        help="local Dask worker processes (default: one per CPU; 0: no Dask, run the points in this process)",
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDR",
+        default=None,
+        help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786",
+    )
+    p.add_argument(
+        "--fmu", metavar="FILE", default=None, help="FMU to run (default: $DRILLSIM_FMU or <repo>/dist/Drillstring.fmu)"
+    )
+    p.add_argument("--restart", action="store_true", help="discard earlier results in DIR instead of resuming")
+    p.add_argument("--retry-failed", action="store_true", help="run points with status 'failed' again")
+    p.add_argument(
+        "--max-points", metavar="N", type=int, default=None, help="stop after N new points (run a sweep in chunks)"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def add_sweep_commands(sub):
     """Add sweep, critical-speed and bifurcation to the subparsers ``sub`` of ``drillsim``."""
     fmt = argparse.RawDescriptionHelpFormatter
-    p = sub.add_parser("sweep", help="stick-slip indices over a grid of parameters (Dask)",
-                       description=_SWEEP_HELP, epilog=_SWEEP_FILE, formatter_class=fmt)
+    p = sub.add_parser(
+        "sweep",
+        help="stick-slip indices over a grid of parameters (Dask)",
+        description=_SWEEP_HELP,
+        epilog=_SWEEP_FILE,
+        formatter_class=fmt,
+    )
     _common(p)
     p.set_defaults(func=_cmd_sweep)
 
-    p = sub.add_parser("critical-speed",
-                       help="critical table speed by bisection for every combination (Dask)",
-                       description=_CRITICAL_HELP, epilog=_SWEEP_FILE, formatter_class=fmt)
+    p = sub.add_parser(
+        "critical-speed",
+        help="critical table speed by bisection for every combination (Dask)",
+        description=_CRITICAL_HELP,
+        epilog=_SWEEP_FILE,
+        formatter_class=fmt,
+    )
     _common(p)
     p.add_argument("--no-plots", action="store_true", help="write the CSV only")
     p.set_defaults(func=_cmd_critical)
 
-    p = sub.add_parser("bifurcation", help="bifurcation diagram: peaks after the transient "
-                       "against a swept parameter (Dask)",
-                       description=_BIFURCATION_HELP, epilog=_SWEEP_FILE, formatter_class=fmt)
+    p = sub.add_parser(
+        "bifurcation",
+        help="bifurcation diagram: peaks after the transient against a swept parameter (Dask)",
+        description=_BIFURCATION_HELP,
+        epilog=_SWEEP_FILE,
+        formatter_class=fmt,
+    )
     _common(p)
-    p.add_argument("--variable", metavar="NAME", default=None,
-                   help="output whose peaks are plotted (default: [bifurcation] variable or "
-                        "bit_speed)")
+    p.add_argument(
+        "--variable",
+        metavar="NAME",
+        default=None,
+        help="output whose peaks are plotted (default: [bifurcation] variable or bit_speed)",
+    )
     p.add_argument("--no-plot", action="store_true", help="write the CSV only")
     p.set_defaults(func=_cmd_bifurcation)
     return sub
@@ -173,6 +201,7 @@ def _prepare(args):
     from .executor import ExecutorSpec
     from .spec import load_sweep
     from .worker import FmuPackage
+
     if args.workers is not None and args.workers < 0:
         raise _Usage(f"--workers {args.workers}: give 0 or more")
     if args.max_points is not None and args.max_points < 0:
@@ -184,9 +213,14 @@ def _prepare(args):
     spec = load_sweep(args.sweep_file, fmu)
     out = Path(args.out) if args.out else Path("out") / Path(args.sweep_file).stem
     executor = ExecutorSpec(workers=args.workers, scheduler=args.scheduler)
-    common = dict(package=package, executor=executor, progress=not args.no_progress,
-                  restart=args.restart, retry_failed=args.retry_failed,
-                  max_points=args.max_points)
+    common = dict(
+        package=package,
+        executor=executor,
+        progress=not args.no_progress,
+        restart=args.restart,
+        retry_failed=args.retry_failed,
+        max_points=args.max_points,
+    )
     return spec, out, common
 
 
@@ -197,8 +231,7 @@ class _Usage(Exception):
 def _report(name, summary, extra=()):
     s = summary
     rate = "" if s["new"] == 0 else f" ({s['points_per_minute']:.0f} points/min)"
-    print(f"{name}: {s['points']} points, {s['new']} run now in {s['seconds']:.1f} s{rate} on "
-          f"{s['where']}")
+    print(f"{name}: {s['points']} points, {s['new']} run now in {s['seconds']:.1f} s{rate} on {s['where']}")
     parts = [f"{s['ok']} ok", f"{s['failed']} failed"]
     if s.get("other"):
         parts.append(f"{s['other']} out of range")
@@ -216,40 +249,49 @@ def _report(name, summary, extra=()):
 
 def _run(args, name, body):
     from .spec import SweepError
+
     try:
         return body()
     except (SweepError, _Usage) as exc:
         print(f"drillsim {name}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
-        print(f"drillsim {name}: interrupted; the finished points are in the CSV, run the "
-              "same command again to resume", file=sys.stderr)
+        print(
+            f"drillsim {name}: interrupted; the finished points are in the CSV, run the same command again to resume",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
 
 
 def _cmd_sweep(args):
     def body():
         from .sweep import run_sweep
+
         spec, out, common = _prepare(args)
         return _report("sweep", run_sweep(spec, out, **common))
+
     return _run(args, "sweep", body)
 
 
 def _cmd_critical(args):
     def body():
         from .critical_speed import format_table, run_critical_speed
+
         spec, out, common = _prepare(args)
         s = run_critical_speed(spec, out, plots=not args.no_plots, **common)
         if s["done"] == s["points"]:
             print(format_table(s["csv"], spec, s["settings"]))
         return _report("critical-speed", s, s["plots"])
+
     return _run(args, "critical-speed", body)
 
 
 def _cmd_bifurcation(args):
     def body():
         from .bifurcation import run_bifurcation
+
         spec, out, common = _prepare(args)
         s = run_bifurcation(spec, out, variable=args.variable, plot=not args.no_plot, **common)
         return _report("bifurcation", s, s["plots"])
+
     return _run(args, "bifurcation", body)

@@ -57,12 +57,28 @@ from .spec import SweepError, check_keys, check_number, manifest, settable_varia
 from .store import ResultStore
 from .worker import FmuPackage
 
-__all__ = ["CriticalSpeedSettings", "critical_speed_settings", "critical_point", "sticks",
-           "run_critical_speed", "read_critical_speed", "plot_interaction", "plot_surface",
-           "plot_critical_speed"]
+__all__ = [
+    "CriticalSpeedSettings",
+    "critical_speed_settings",
+    "critical_point",
+    "sticks",
+    "run_critical_speed",
+    "read_critical_speed",
+    "plot_interaction",
+    "plot_surface",
+    "plot_critical_speed",
+]
 
-_KEYS = {"parameter": "FMU variable", "unit": "text", "low": "number", "high": "number",
-         "tolerance": "number", "stuck_threshold": "number", "scan": "integer", "plots": "table"}
+_KEYS = {
+    "parameter": "FMU variable",
+    "unit": "text",
+    "low": "number",
+    "high": "number",
+    "tolerance": "number",
+    "stuck_threshold": "number",
+    "scan": "integer",
+    "plots": "table",
+}
 _PLOT_KEYS = {"surfaces": "list of [x, y] pairs"}
 
 
@@ -90,10 +106,11 @@ def critical_speed_settings(spec):
         raise SweepError(f"{where} parameter {name} is a {var.type}; bisection needs a Real")
     if any(a.name == name for a in spec.axes):
         raise SweepError(f"{where} parameter {name} is bisected, so it cannot also be an axis")
-    if "initial_state" not in spec.base.start_values and \
-            not any(a.name == "initial_state" for a in spec.axes):
-        raise SweepError(f"{spec.path}: [base.start_values] must state initial_state (e.g. "
-                         "\"rest\"): the critical speed depends on where the runs start")
+    if "initial_state" not in spec.base.start_values and not any(a.name == "initial_state" for a in spec.axes):
+        raise SweepError(
+            f"{spec.path}: [base.start_values] must state initial_state (e.g. "
+            '"rest"): the critical speed depends on where the runs start'
+        )
     unit = table.get("unit", var.displayUnit or var.unit or "")
     factor, offset, unit = unit_conversion(md, var, unit, where)
     values = {}
@@ -119,26 +136,31 @@ def critical_speed_settings(spec):
         surfaces = _default_surfaces(numeric) if numeric else []
     checked = []
     for pair in surfaces:
-        if not (isinstance(pair, list) and len(pair) == 2
-                and all(isinstance(p, str) for p in pair)):
-            raise SweepError(f"{where}.plots surfaces: {pair!r} is not a pair [\"x\", \"y\"]")
+        if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(p, str) for p in pair)):
+            raise SweepError(f'{where}.plots surfaces: {pair!r} is not a pair ["x", "y"]')
         for term in pair:
             for n in _terms(term):
                 spec.axis(n)
                 if n not in numeric:
-                    raise SweepError(f"{where}.plots surfaces: {n} is an enumeration axis; a "
-                                     "surface needs numbers")
+                    raise SweepError(f"{where}.plots surfaces: {n} is an enumeration axis; a surface needs numbers")
         checked.append(tuple(pair))
     column = "critical_speed" if name == "drive_speed" else f"critical_{name}"
-    return CriticalSpeedSettings(parameter=name, unit=unit, factor=factor, offset=offset,
-                                 stuck_threshold=threshold, scan=scan, column=column,
-                                 surfaces=checked, **values)
+    return CriticalSpeedSettings(
+        parameter=name,
+        unit=unit,
+        factor=factor,
+        offset=offset,
+        stuck_threshold=threshold,
+        scan=scan,
+        column=column,
+        surfaces=checked,
+        **values,
+    )
 
 
 def _default_surfaces(names):
     pairs = [[names[0], n] for n in names[1:]]
-    if "mu_static" in names and "mu_coulomb" in names and \
-            names[0] not in ("mu_static", "mu_coulomb"):
+    if "mu_static" in names and "mu_coulomb" in names and names[0] not in ("mu_static", "mu_coulomb"):
         pairs.append([names[0], "mu_static - mu_coulomb"])
     return pairs
 
@@ -154,16 +176,19 @@ def _terms(expr):
 # ---------------------------------------------------------------------------
 # the task of one combination
 
+
 def sticks(package, base, overrides, settings, value):
     """True if the bit sticks after the transient with the parameter at ``value``
     (in the settings' unit)."""
     point = dict(overrides)
     point[settings["parameter"]] = (value - settings["offset"]) / settings["factor"]
     if settings["stuck_threshold"] == 0:
-        result, info = base.run(package, point, ["stuck"], window_only=True,
-                                stop_when_true=("stuck", base.window_start()))
+        result, info = base.run(
+            package, point, ["stuck"], window_only=True, stop_when_true=("stuck", base.window_start())
+        )
         return bool(info["stopped_early"])
     from ..indices import stick_slip_indices
+
     result, _ = base.run(package, point, ["bit_speed", "stuck"], window_only=True)
     ix = stick_slip_indices(result["time"], result["bit_speed"], stuck=result["stuck"])
     return ix["stuck_fraction"] > settings["stuck_threshold"]
@@ -198,12 +223,25 @@ def critical_point(package, base, overrides, settings):
         above = not below and test(hi)
         where = f"low = {lo:g} {unit}: the critical value is below it"
     if below:
-        return {col: nan, "highest_sticking": nan, "lowest_smooth": low, "runs": runs, **extra,
-                "_status": "below_range", "_message": f"no stick-slip at {where}"}
+        return {
+            col: nan,
+            "highest_sticking": nan,
+            "lowest_smooth": low,
+            "runs": runs,
+            **extra,
+            "_status": "below_range",
+            "_message": f"no stick-slip at {where}",
+        }
     if above:
-        return {col: nan, "highest_sticking": high, "lowest_smooth": nan, "runs": runs, **extra,
-                "_status": "above_range",
-                "_message": f"stick-slip at high = {high:g} {unit}: the critical value is above it"}
+        return {
+            col: nan,
+            "highest_sticking": high,
+            "lowest_smooth": nan,
+            "runs": runs,
+            **extra,
+            "_status": "above_range",
+            "_message": f"stick-slip at high = {high:g} {unit}: the critical value is above it",
+        }
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
         if test(mid):
@@ -223,8 +261,18 @@ def result_columns(settings):
 
 # ---------------------------------------------------------------------------
 
-def run_critical_speed(spec, out_dir, package=None, executor=None, progress=True, restart=False,
-                       retry_failed=False, max_points=None, plots=True):
+
+def run_critical_speed(
+    spec,
+    out_dir,
+    package=None,
+    executor=None,
+    progress=True,
+    restart=False,
+    retry_failed=False,
+    max_points=None,
+    plots=True,
+):
     """Find the critical value for every combination of ``spec``'s axes; write CSV and plots.
 
     Parameters as for :func:`drillsim.sweeps.sweep.run_sweep`; ``plots`` draws the
@@ -237,16 +285,30 @@ def run_critical_speed(spec, out_dir, package=None, executor=None, progress=True
         and 'settings'.
     """
     from ..fmu import default_fmu_path
+
     package = package or FmuPackage.from_path(default_fmu_path())
     settings = critical_speed_settings(spec)
     axes = spec.axes
     jobs = point_jobs(spec, settings)
     saved = {k: v for k, v in settings.items() if k != "surfaces"}
-    store = ResultStore(Path(out_dir) / "critical_speed.csv", [a.column for a in axes],
-                        result_columns(settings), manifest("critical_speed", spec, package, saved))
-    summary = run_jobs(critical_point, jobs, package, store, executor or ExecutorSpec(),
-                       progress=progress, restart=restart, retry_failed=retry_failed,
-                       max_points=max_points, desc=f"critical speed: {spec.title}")
+    store = ResultStore(
+        Path(out_dir) / "critical_speed.csv",
+        [a.column for a in axes],
+        result_columns(settings),
+        manifest("critical_speed", spec, package, saved),
+    )
+    summary = run_jobs(
+        critical_point,
+        jobs,
+        package,
+        store,
+        executor or ExecutorSpec(),
+        progress=progress,
+        restart=restart,
+        retry_failed=retry_failed,
+        max_points=max_points,
+        desc=f"critical speed: {spec.title}",
+    )
     summary["settings"] = settings
     summary["plots"] = []
     if plots and summary["done"] == summary["points"] and axes:
@@ -273,8 +335,7 @@ def read_critical_speed(csv_path, spec, settings, censored="bound"):
     with open(csv_path, newline="") as f:
         rows = list(csv.reader(f))
     header, body = rows[0], rows[1:]
-    col = header.index(f"{settings['column']} [{settings['unit']}]" if settings["unit"]
-                       else settings["column"])
+    col = header.index(f"{settings['column']} [{settings['unit']}]" if settings["unit"] else settings["column"])
     ist = header.index("status")
     values = {}
     for a in spec.axes:
@@ -348,22 +409,32 @@ def plot_interaction(values, crit, spec, settings, path, title=None, note=""):
                 ax.set_title(f"main effect: {aj.name}", fontsize="small")
             else:
                 for c, vi in enumerate(ai.values):
-                    ys = [_level_mean((values[ai.name] == vi) & (values[aj.name] == vj), crit)
-                          for vj in aj.values]
-                    ax.plot(xs, ys, "o-", color=colours[c % len(colours)], lw=1.0, ms=3.5,
-                            label=f"{ai.name} = {vi}{_unit_suffix(ai.unit)}")
+                    ys = [_level_mean((values[ai.name] == vi) & (values[aj.name] == vj), crit) for vj in aj.values]
+                    ax.plot(
+                        xs,
+                        ys,
+                        "o-",
+                        color=colours[c % len(colours)],
+                        lw=1.0,
+                        ms=3.5,
+                        label=f"{ai.name} = {vi}{_unit_suffix(ai.unit)}",
+                    )
                 ax.legend(fontsize="x-small", frameon=False, loc="best")
-            ax.set_xticks(xs, [f"{cv:+.0f}\n{v}" if len(aj.values) == 3 else f"{v}"
-                               for cv, v in zip(coded, aj.values)], fontsize="x-small")
+            ax.set_xticks(
+                xs,
+                [f"{cv:+.0f}\n{v}" if len(aj.values) == 3 else f"{v}" for cv, v in zip(coded, aj.values)],
+                fontsize="x-small",
+            )
             ax.grid(True, lw=0.3)
             if i == k - 1:
                 ax.set_xlabel(_label(spec, aj.name), fontsize="small")
             if j == 0:
-                ax.set_ylabel(f"mean {settings['column'].replace('_', ' ')} [{unit}]",
-                              fontsize="small")
-    fig.suptitle((title or f"Interaction plot: {spec.title}") +
-                 f"\n{settings['column'].replace('_', ' ')} by bisection on "
-                 f"{settings['parameter']}{note}", fontsize="medium")
+                ax.set_ylabel(f"mean {settings['column'].replace('_', ' ')} [{unit}]", fontsize="small")
+    fig.suptitle(
+        (title or f"Interaction plot: {spec.title}") + f"\n{settings['column'].replace('_', ' ')} by bisection on "
+        f"{settings['parameter']}{note}",
+        fontsize="medium",
+    )
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -408,16 +479,18 @@ def plot_surface(values, crit, spec, settings, x, y, path, note=""):
         X, Y = np.meshgrid(ux, uy, indexing="ij")
         ax.plot_surface(X, Y, Z, cmap="viridis", edgecolor="k", linewidth=0.3, alpha=0.9)
     elif ok.sum() >= 3 and np.unique(pts[ok, 0]).size > 1 and np.unique(pts[ok, 1]).size > 1:
-        ax.plot_trisurf(pts[ok, 0], pts[ok, 1], pts[ok, 2], cmap="viridis", edgecolor="k",
-                        linewidth=0.3, alpha=0.9)
+        ax.plot_trisurf(pts[ok, 0], pts[ok, 1], pts[ok, 2], cmap="viridis", edgecolor="k", linewidth=0.3, alpha=0.9)
     ax.scatter(pts[ok, 0], pts[ok, 1], pts[ok, 2], color="k", s=10)
     ax.set_xlabel(_surface_label(spec, x), fontsize="small")
     ax.set_ylabel(_surface_label(spec, y), fontsize="small")
     ax.set_zlabel(f"{settings['column'].replace('_', ' ')} [{settings['unit']}]", fontsize="small")
     others = [a.name for a in spec.axes if a.name not in set(_terms(x)) | set(_terms(y))]
     avg = f", mean over {', '.join(others)}" if others else ""
-    ax.set_title(f"{settings['column'].replace('_', ' ')} vs {x} and {y}{avg}\n{spec.title}"
-                 + (f"\n{note.lstrip('; ')}" if note else ""), fontsize="small")
+    ax.set_title(
+        f"{settings['column'].replace('_', ' ')} vs {x} and {y}{avg}\n{spec.title}"
+        + (f"\n{note.lstrip('; ')}" if note else ""),
+        fontsize="small",
+    )
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -433,20 +506,20 @@ def plot_critical_speed(csv_path, spec, settings, out_dir):
     values, crit, status = read_critical_speed(csv_path, spec, settings)
     note = _censor_note(status, settings)
     out = Path(out_dir)
-    paths = [plot_interaction(values, crit, spec, settings, out / "critical_speed_interaction.png",
-                              note=note)]
+    paths = [plot_interaction(values, crit, spec, settings, out / "critical_speed_interaction.png", note=note)]
     for x, y in settings["surfaces"]:
-        paths.append(plot_surface(values, crit, spec, settings, x, y,
-                                  out / f"critical_speed_surface_{_slug(x)}_{_slug(y)}.png",
-                                  note=note))
+        paths.append(
+            plot_surface(
+                values, crit, spec, settings, x, y, out / f"critical_speed_surface_{_slug(x)}_{_slug(y)}.png", note=note
+            )
+        )
     return paths
 
 
 def format_table(csv_path, spec, settings, limit=100):
     """A short text table of the first ``limit`` combinations (for the CLI)."""
     values, crit, status = read_critical_speed(csv_path, spec, settings, censored="nan")
-    lines = ["  ".join(a.column for a in spec.axes) +
-             f"  {settings['column']} [{settings['unit']}]"]
+    lines = ["  ".join(a.column for a in spec.axes) + f"  {settings['column']} [{settings['unit']}]"]
     for r in range(min(len(crit), limit)):
         cells = [str(values[a.name][r]) for a in spec.axes]
         if status[r] == "below_range":
@@ -455,9 +528,12 @@ def format_table(csv_path, spec, settings, limit=100):
             c = f"> {settings['high']:g}"
         else:
             c = "nan" if math.isnan(crit[r]) else f"{crit[r]:.1f}"
-        lines.append("  ".join(cells) + "  " + c + ("" if status[r] in ("ok", "below_range",
-                                                                           "above_range")
-                                                   else f"  ({status[r]})"))
+        lines.append(
+            "  ".join(cells)
+            + "  "
+            + c
+            + ("" if status[r] in ("ok", "below_range", "above_range") else f"  ({status[r]})")
+        )
     if len(crit) > limit:
         lines.append(f"  ... {len(crit) - limit} more in the CSV")
     return "\n".join(lines)

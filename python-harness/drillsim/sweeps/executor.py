@@ -47,8 +47,11 @@ class ExecutorSpec:
         if self.scheduler:
             return f"Dask scheduler {self.scheduler}"
         n = self.n_workers()
-        return "this process (sequential)" if n == 0 else \
-            f"local Dask cluster of {n} worker process{'es' if n != 1 else ''}"
+        return (
+            "this process (sequential)"
+            if n == 0
+            else f"local Dask cluster of {n} worker process{'es' if n != 1 else ''}"
+        )
 
     def n_workers(self):
         if self.workers is not None:
@@ -71,8 +74,10 @@ def point_jobs(spec, *extra):
     """One :class:`Job` per point of a SweepSpec: its key the CSV text of the axis
     values, its arguments (base scenario, SI start values of the point, *extra)."""
     axes = spec.axes
-    return [Job(tuple(a.text(v) for a, v in zip(axes, p)),
-                (spec.base, spec.start_values(axes, p), *extra)) for p in spec.points()]
+    return [
+        Job(tuple(a.text(v) for a, v in zip(axes, p)), (spec.base, spec.start_values(axes, p), *extra))
+        for p in spec.points()
+    ]
 
 
 def guarded(task, package, *args):
@@ -81,8 +86,8 @@ def guarded(task, package, *args):
         results = task(package, *args)
     except Exception as exc:  # the point failed; the sweep goes on
         from ..fmu import SimulationError
-        text = str(exc) if isinstance(exc, (SimulationError, ValueError)) \
-            else f"{type(exc).__name__}: {exc}"
+
+        text = str(exc) if isinstance(exc, (SimulationError, ValueError)) else f"{type(exc).__name__}: {exc}"
         return "failed", one_line(text), {}
     results = dict(results)
     status = results.pop("_status", "ok")
@@ -92,6 +97,7 @@ def guarded(task, package, *args):
 
 # ---------------------------------------------------------------------------
 # executors
+
 
 class _Sequential:
     def __init__(self, package):
@@ -117,10 +123,12 @@ def _drillsim_version():
     import importlib
 
     import drillsim
+
     for name in ("worker", "store", "executor", "spec", "sweep", "critical_speed", "bifurcation"):
         importlib.import_module(f"drillsim.sweeps.{name}")
     import fmpy.fmi2  # noqa: F401
     import fmpy.model_description  # noqa: F401
+
     return drillsim.__version__
 
 
@@ -134,14 +142,20 @@ class _Dask:
 
     def __enter__(self):
         from distributed import Client, LocalCluster
+
         try:
             if self.spec.scheduler:
                 self.client = Client(self.spec.scheduler, timeout=self.connect_timeout)
                 self.client.wait_for_workers(1, timeout=self.connect_timeout)
             else:
                 n = self.spec.n_workers()
-                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=logging.ERROR)
+                self.cluster = LocalCluster(
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                )
                 self.client = Client(self.cluster)
         except Exception:
             self.__exit__(None, None, None)
@@ -153,23 +167,27 @@ class _Dask:
 
     def _check_workers(self):
         from .. import __version__
+
         try:
             versions = self.client.run(_drillsim_version)
         except Exception as exc:
-            raise RuntimeError(f"the Dask workers cannot run drillsim ({type(exc).__name__}: "
-                               f"{exc}); install drillsim {__version__} in the workers' "
-                               "environment") from None
+            raise RuntimeError(
+                f"the Dask workers cannot run drillsim ({type(exc).__name__}: "
+                f"{exc}); install drillsim {__version__} in the workers' "
+                "environment"
+            ) from None
         other = {w: v for w, v in versions.items() if v != __version__}
         if other:
-            raise RuntimeError(f"Dask workers run other drillsim versions than {__version__}: "
-                               + ", ".join(f"{w}: {v}" for w, v in other.items()))
+            raise RuntimeError(
+                f"Dask workers run other drillsim versions than {__version__}: "
+                + ", ".join(f"{w}: {v}" for w, v in other.items())
+            )
 
     def describe(self):
         n = len(self.client.nthreads())
         threads = sum(self.client.nthreads().values())
         where = self.spec.scheduler or "local cluster"
-        return f"Dask ({where}): {n} worker{'s' if n != 1 else ''}, {threads} thread" \
-               f"{'s' if threads != 1 else ''}"
+        return f"Dask ({where}): {n} worker{'s' if n != 1 else ''}, {threads} thread{'s' if threads != 1 else ''}"
 
     def __exit__(self, *exc):
         try:
@@ -189,6 +207,7 @@ class _Dask:
 
     def imap_unordered(self, task, jobs):
         from distributed import KilledWorker, as_completed
+
         threads = max(1, sum(self.client.nthreads().values()))
         # enough queued work to hide the scheduler's round trip, few futures for huge sweeps
         window = max(4, 4 * threads)
@@ -200,8 +219,9 @@ class _Dask:
                 i, job = next(pending)
             except StopIteration:
                 return
-            fut = self.client.submit(guarded, task, self.package_future, *job.args,
-                                     key=f"drillsim-{self.run_id}-{i}", pure=False, retries=1)
+            fut = self.client.submit(
+                guarded, task, self.package_future, *job.args, key=f"drillsim-{self.run_id}-{i}", pure=False, retries=1
+            )
             self.futures[fut] = job
             done.add(fut)
 
@@ -212,8 +232,11 @@ class _Dask:
             try:
                 outcome = fut.result()
             except KilledWorker as exc:  # this point took down every worker that ran it
-                outcome = ("failed", f"the worker process died running this point (did the "
-                           f"FMU crash?): KilledWorker: {exc}", {})
+                outcome = (
+                    "failed",
+                    f"the worker process died running this point (did the FMU crash?): KilledWorker: {exc}",
+                    {},
+                )
             except Exception as exc:  # a worker or the scheduler went away, ...
                 outcome = ("error", f"{type(exc).__name__}: {exc}", {})
             fut.release()
@@ -230,8 +253,19 @@ def open_executor(spec, package):
 
 # ---------------------------------------------------------------------------
 
-def run_jobs(task, jobs, package, store, executor, progress=True, restart=False,
-             retry_failed=False, max_points=None, desc="sweep"):
+
+def run_jobs(
+    task,
+    jobs,
+    package,
+    store,
+    executor,
+    progress=True,
+    restart=False,
+    retry_failed=False,
+    max_points=None,
+    desc="sweep",
+):
     """Run the unfinished ``jobs`` and write their rows to ``store``.
 
     Returns the summary dict described in :func:`drillsim.sweeps.sweep.run_sweep`.
@@ -240,7 +274,7 @@ def run_jobs(task, jobs, package, store, executor, progress=True, restart=False,
     t0 = time.perf_counter()
     todo = [j for j in jobs if not store.finished(j.key, retry_failed)]
     if max_points is not None:
-        todo = todo[:max(0, int(max_points))]
+        todo = todo[: max(0, int(max_points))]
     keys = [j.key for j in jobs]
     counts = {"new": 0}
     where = executor.describe()
@@ -249,14 +283,21 @@ def run_jobs(task, jobs, package, store, executor, progress=True, restart=False,
     try:
         if todo:
             from tqdm import tqdm
-            failed = sum(1 for k in keys if store.status(k) == "failed" and
-                         store.finished(k, retry_failed))
+
+            failed = sum(1 for k in keys if store.status(k) == "failed" and store.finished(k, retry_failed))
             with open_executor(executor, package) as ex:
                 where = ex.describe()
                 t_ready = time.perf_counter()
-                bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=desc, unit="pt",
-                           disable=not progress, file=sys.stderr, dynamic_ncols=True,
-                           smoothing=0.1)
+                bar = tqdm(
+                    total=len(jobs),
+                    initial=len(jobs) - len(todo),
+                    desc=desc,
+                    unit="pt",
+                    disable=not progress,
+                    file=sys.stderr,
+                    dynamic_ncols=True,
+                    smoothing=0.1,
+                )
                 bar.set_postfix_str(f"failed {failed}")
                 for job, (status, message, results) in ex.imap_unordered(task, todo):
                     store.write(job.key, status, message, results)
@@ -276,15 +317,20 @@ def run_jobs(task, jobs, package, store, executor, progress=True, restart=False,
     # from the executor being ready to the last result (its shutdown left out)
     run_seconds = t_last - t_ready if t_last is not None else 0.0
     statuses = [store.status(k) for k in keys]
-    summary = {"csv": store.path, "points": len(jobs), "where": where,
-               "done": sum(1 for k in keys if store.finished(k)),
-               "ok": statuses.count("ok"), "failed": statuses.count("failed"),
-               "error": statuses.count("error"),
-               "other": sum(1 for s in statuses if s not in (None, "ok", "failed", "error")),
-               "new": counts["new"], "seconds": seconds,
-               "startup_seconds": (t_ready - t0) if t_ready is not None else 0.0,
-               "run_seconds": run_seconds,
-               "points_per_minute": 60.0 * counts["new"] / seconds if seconds > 0 else float("nan"),
-               "run_points_per_minute": 60.0 * counts["new"] / run_seconds if run_seconds > 0
-               else float("nan")}
+    summary = {
+        "csv": store.path,
+        "points": len(jobs),
+        "where": where,
+        "done": sum(1 for k in keys if store.finished(k)),
+        "ok": statuses.count("ok"),
+        "failed": statuses.count("failed"),
+        "error": statuses.count("error"),
+        "other": sum(1 for s in statuses if s not in (None, "ok", "failed", "error")),
+        "new": counts["new"],
+        "seconds": seconds,
+        "startup_seconds": (t_ready - t0) if t_ready is not None else 0.0,
+        "run_seconds": run_seconds,
+        "points_per_minute": 60.0 * counts["new"] / seconds if seconds > 0 else float("nan"),
+        "run_points_per_minute": 60.0 * counts["new"] / run_seconds if run_seconds > 0 else float("nan"),
+    }
     return summary

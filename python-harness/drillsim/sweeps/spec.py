@@ -49,9 +49,20 @@ import numpy as np
 from ..fmu import default_fmu_path, resolve_start_values, variable_map
 from .worker import FmuPackage, run_fmu, unpacked_fmu
 
-__all__ = ["BaseScenario", "Axis", "SweepSpec", "SweepError", "base_scenario_from_toml",
-           "load_sweep", "parse_sweep", "manifest", "check_keys", "check_number",
-           "unit_conversion", "settable_variable"]
+__all__ = [
+    "BaseScenario",
+    "Axis",
+    "SweepSpec",
+    "SweepError",
+    "base_scenario_from_toml",
+    "load_sweep",
+    "parse_sweep",
+    "manifest",
+    "check_keys",
+    "check_number",
+    "unit_conversion",
+    "settable_variable",
+]
 
 _SETTABLE = ("parameter", "input")
 
@@ -62,6 +73,7 @@ class SweepError(ValueError):
 
 # ---------------------------------------------------------------------------
 # the base scenario (the adapter point for the harness's scenario files)
+
 
 @dataclass(frozen=True)
 class BaseScenario:
@@ -86,9 +98,12 @@ class BaseScenario:
 
     def to_json(self):
         """A canonical JSON-ready dict (the resume check compares it)."""
-        out = {"start_values": dict(sorted(self.start_values.items())),
-               "stop_time": self.stop_time, "step_size": self.step_size,
-               "transient": self.transient}
+        out = {
+            "start_values": dict(sorted(self.start_values.items())),
+            "stop_time": self.stop_time,
+            "step_size": self.step_size,
+            "transient": self.transient,
+        }
         if self.time_limit is not None:
             out["time_limit"] = self.time_limit
         return out
@@ -106,14 +121,19 @@ class BaseScenario:
         """
         values = dict(self.start_values)
         values.update(overrides)
-        return run_fmu(package, values, self.stop_time, self.step_size, outputs,
-                       stop_when_true=stop_when_true,
-                       record_from=self.window_start() if window_only else None,
-                       time_limit=self.time_limit)
+        return run_fmu(
+            package,
+            values,
+            self.stop_time,
+            self.step_size,
+            outputs,
+            stop_when_true=stop_when_true,
+            record_from=self.window_start() if window_only else None,
+            time_limit=self.time_limit,
+        )
 
 
-_BASE_KEYS = {"stop_time": "s", "step_size": "s", "transient": "s", "time_limit": "s",
-              "start_values": "table"}
+_BASE_KEYS = {"stop_time": "s", "step_size": "s", "transient": "s", "time_limit": "s", "start_values": "table"}
 
 
 def base_scenario_from_toml(table, md=None, where="[base]"):
@@ -147,6 +167,7 @@ def base_scenario_from_toml(table, md=None, where="[base]"):
         raise SweepError(f"{where} must be a table")
     if md is None:
         from .fmu import model_description
+
         md = model_description()
     check_keys(table, _BASE_KEYS, where)
     settings = {}
@@ -157,16 +178,19 @@ def base_scenario_from_toml(table, md=None, where="[base]"):
     if not settings["stop_time"] > 0:
         raise SweepError(f"{where} stop_time = {settings['stop_time']} s must be positive")
     if not 0 < settings["step_size"] <= settings["stop_time"]:
-        raise SweepError(f"{where} step_size = {settings['step_size']} s must be positive and "
-                         f"not above stop_time = {settings['stop_time']} s")
+        raise SweepError(
+            f"{where} step_size = {settings['step_size']} s must be positive and "
+            f"not above stop_time = {settings['stop_time']} s"
+        )
     if not 0 <= settings["transient"] < settings["stop_time"]:
-        raise SweepError(f"{where} transient = {settings['transient']} s must be >= 0 and below "
-                         f"stop_time = {settings['stop_time']} s")
+        raise SweepError(
+            f"{where} transient = {settings['transient']} s must be >= 0 and below "
+            f"stop_time = {settings['stop_time']} s"
+        )
     if "time_limit" in table:
         settings["time_limit"] = check_number(table["time_limit"], f"{where} time_limit")
         if not settings["time_limit"] > 0:
-            raise SweepError(f"{where} time_limit = {settings['time_limit']} s (wall clock per run) "
-                             "must be positive")
+            raise SweepError(f"{where} time_limit = {settings['time_limit']} s (wall clock per run) must be positive")
     raw = table.get("start_values", {})
     if not isinstance(raw, dict):
         raise SweepError(f"{where} start_values must be a table (name = value)")
@@ -178,8 +202,7 @@ def base_scenario_from_toml(table, md=None, where="[base]"):
             check_keys(value, {"value": "", "unit": ""}, f"{where} start_values.{name}")
             if "value" not in value:
                 raise SweepError(f"{where} start_values.{name} needs 'value' (and 'unit')")
-            factor, offset, _ = unit_conversion(md, var, value.get("unit"),
-                                                f"{where} start_values.{name}")
+            factor, offset, _ = unit_conversion(md, var, value.get("unit"), f"{where} start_values.{name}")
             number = check_number(value["value"], f"{where} start_values.{name}")
             values[name] = (number - offset) / factor
         else:
@@ -190,6 +213,7 @@ def base_scenario_from_toml(table, md=None, where="[base]"):
 
 # ---------------------------------------------------------------------------
 # axes and sweep files
+
 
 @dataclass(frozen=True)
 class Axis:
@@ -241,8 +265,7 @@ class SweepSpec:
         for a in self.axes:
             if a.name == name:
                 return a
-        raise SweepError(f"{self.path}: no axis named {name} (axes: "
-                         f"{', '.join(a.name for a in self.axes) or 'none'})")
+        raise SweepError(f"{self.path}: no axis named {name} (axes: {', '.join(a.name for a in self.axes) or 'none'})")
 
     def points(self, axes=None):
         """The points: a list of tuples of axis values (one per axis, in ``axes`` order)."""
@@ -258,11 +281,17 @@ class SweepSpec:
         return {a.name: a.si(v) for a, v in zip(axes, point)}
 
 
-_TOP_KEYS = {"sweep": "table", "base": "table", "axes": "table",
-             "critical_speed": "table", "bifurcation": "table"}
+_TOP_KEYS = {"sweep": "table", "base": "table", "axes": "table", "critical_speed": "table", "bifurcation": "table"}
 _SWEEP_KEYS = {"title": "text", "description": "text", "combine": "'product' or 'zip'"}
-_AXIS_KEYS = {"values": "list", "start": "number", "stop": "number", "num": "integer",
-              "step": "number", "scale": "'linear' or 'log'", "unit": "text"}
+_AXIS_KEYS = {
+    "values": "list",
+    "start": "number",
+    "stop": "number",
+    "num": "integer",
+    "step": "number",
+    "scale": "'linear' or 'log'",
+    "unit": "text",
+}
 
 
 def load_sweep(path, fmu=None):
@@ -297,15 +326,13 @@ def parse_sweep(data, package, path="<sweep>"):
     if combine not in ("product", "zip"):
         raise SweepError(f"{path}: [sweep] combine = {combine!r}: choose 'product' or 'zip'")
     if "base" not in data:
-        raise SweepError(f"{path}: the [base] table (stop_time, step_size, transient, "
-                         "start_values) is missing")
+        raise SweepError(f"{path}: the [base] table (stop_time, step_size, transient, start_values) is missing")
     base = base_scenario_from_toml(data["base"], md, f"{path}: [base]")
     axes_table = data.get("axes", {})
     if not isinstance(axes_table, dict):
         raise SweepError(f"{path}: [axes] must be a table (name = values)")
     variables = variable_map(md)
-    axes = [_axis(md, variables, name, spec, f"{path}: [axes] {name}")
-            for name, spec in axes_table.items()]
+    axes = [_axis(md, variables, name, spec, f"{path}: [axes] {name}") for name, spec in axes_table.items()]
     if combine == "zip" and len({len(a.values) for a in axes}) > 1:
         lengths = ", ".join(f"{a.name} {len(a.values)}" for a in axes)
         raise SweepError(f"{path}: [sweep] combine = 'zip' needs axes of one length ({lengths})")
@@ -327,16 +354,14 @@ def _axis(md, variables, name, spec, where):
         if "values" in spec:
             extra = [k for k in ("start", "stop", "num", "step", "scale") if k in spec]
             if extra:
-                raise SweepError(f"{where}: give either 'values' or a range, not both "
-                                 f"(also found {', '.join(extra)})")
+                raise SweepError(f"{where}: give either 'values' or a range, not both (also found {', '.join(extra)})")
             raw = spec["values"]
             if not isinstance(raw, list):
                 raise SweepError(f"{where}: values must be a list")
         else:
             raw = _range(spec, where)
     else:
-        raise SweepError(f"{where}: give a list of values or a table with 'values' or "
-                         "'start'/'stop'/'num' (or 'step')")
+        raise SweepError(f"{where}: give a list of values or a table with 'values' or 'start'/'stop'/'num' (or 'step')")
     if not raw:
         raise SweepError(f"{where}: no values")
     if var.type == "Enumeration":
@@ -356,8 +381,7 @@ def _axis(md, variables, name, spec, where):
 def _range(spec, where):
     for key in ("start", "stop"):
         if key not in spec:
-            raise SweepError(f"{where}: a range needs 'start', 'stop' and 'num' or 'step' "
-                             f"('{key}' is missing)")
+            raise SweepError(f"{where}: a range needs 'start', 'stop' and 'num' or 'step' ('{key}' is missing)")
     start = check_number(spec["start"], f"{where} start")
     stop = check_number(spec["stop"], f"{where} stop")
     scale = spec.get("scale", "linear")
@@ -390,16 +414,17 @@ def _range(spec, where):
 # ---------------------------------------------------------------------------
 # checks shared by the parsers
 
+
 def settable_variable(variables, name, where):
     var = variables.get(name)
     if var is None:
         import difflib
+
         close = difflib.get_close_matches(name, list(variables), n=3)
         hint = f"; did you mean {', '.join(close)}?" if close else ""
         raise SweepError(f"{where}: unknown FMU variable '{name}'{hint}")
     if var.causality not in _SETTABLE:
-        raise SweepError(f"{where}: {name} has causality '{var.causality}'; only parameters "
-                         "and inputs can be set")
+        raise SweepError(f"{where}: {name} has causality '{var.causality}'; only parameters and inputs can be set")
     return var
 
 
@@ -417,8 +442,9 @@ def unit_conversion(md, var, unit, where):
             break
     else:
         known = [base] if base else []
-    raise SweepError(f"{where}: unit {unit!r} is not a unit of {var.name} "
-                     f"(choose {', '.join(repr(k) for k in known) or 'no unit'})")
+    raise SweepError(
+        f"{where}: unit {unit!r} is not a unit of {var.name} (choose {', '.join(repr(k) for k in known) or 'no unit'})"
+    )
 
 
 def check_number(value, where):
@@ -466,8 +492,13 @@ def check_keys(table, allowed, where):
 
 # ---------------------------------------------------------------------------
 
+
 def manifest(kind, spec, package, settings=None):
     """What a result directory must agree with to be resumed."""
-    return {"kind": kind, "base": spec.base.to_json(), "settings": settings or {},
-            "fmu_sha256": package.digest, "combine": spec.combine}
-
+    return {
+        "kind": kind,
+        "base": spec.base.to_json(),
+        "settings": settings or {},
+        "fmu_sha256": package.digest,
+        "combine": spec.combine,
+    }

@@ -38,6 +38,7 @@ def _text(value):
         return repr(value)
     try:  # numpy scalars
         import numpy as np
+
         if isinstance(value, np.integer):
             return str(int(value))
         if isinstance(value, np.floating):
@@ -66,8 +67,7 @@ class ResultStore:
         self.manifest_path = self.path.with_suffix(".json")
         self.key_columns = list(key_columns)
         self.result_names = [n for n, _ in result_columns]
-        self.header = self.key_columns + [f"{n} [{u}]" if u else n for n, u in result_columns] \
-            + ["status", "message"]
+        self.header = self.key_columns + [f"{n} [{u}]" if u else n for n, u in result_columns] + ["status", "message"]
         self.manifest = manifest
         self.rows = {}  # key -> list of cells
         self._file = None
@@ -93,15 +93,21 @@ class ResultStore:
 
     def _write_manifest(self):
         from .. import __version__
-        doc = {"manifest": self.manifest, "drillsim": __version__, "columns": self.header,
-               "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+
+        doc = {
+            "manifest": self.manifest,
+            "drillsim": __version__,
+            "columns": self.header,
+            "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        }
         self.manifest_path.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
 
     def _check_manifest(self):
         hint = "use another --out directory, or --restart to discard the earlier results"
         if not self.manifest_path.exists():
-            raise SweepError(f"{self.path} exists but {self.manifest_path.name} does not, so it "
-                             f"cannot be resumed safely; {hint}")
+            raise SweepError(
+                f"{self.path} exists but {self.manifest_path.name} does not, so it cannot be resumed safely; {hint}"
+            )
         try:
             old = json.loads(self.manifest_path.read_text())["manifest"]
         except (ValueError, KeyError) as exc:
@@ -109,8 +115,7 @@ class ResultStore:
         new = json.loads(json.dumps(self.manifest))  # the JSON view of the new one
         if old != new:
             diff = [k for k in sorted(set(old) | set(new)) if old.get(k) != new.get(k)]
-            raise SweepError(f"{self.path} holds results of a different study (changed: "
-                             f"{', '.join(diff)}); {hint}")
+            raise SweepError(f"{self.path} holds results of a different study (changed: {', '.join(diff)}); {hint}")
 
     def _read(self):
         raw = self.path.read_bytes()
@@ -121,9 +126,11 @@ class ResultStore:
             raw = raw[:cut]
         rows = list(csv.reader(io.StringIO(raw.decode("utf-8"), newline="")))
         if not rows or rows[0] != self.header:
-            raise SweepError(f"{self.path}: its columns differ from this study's "
-                             f"({len(rows[0]) if rows else 0} vs {len(self.header)}); use another "
-                             "--out directory, or --restart to discard the earlier results")
+            raise SweepError(
+                f"{self.path}: its columns differ from this study's "
+                f"({len(rows[0]) if rows else 0} vs {len(self.header)}); use another "
+                "--out directory, or --restart to discard the earlier results"
+            )
         nk = len(self.key_columns)
         for row in rows[1:]:
             if len(row) == len(self.header):
@@ -142,8 +149,7 @@ class ResultStore:
 
     def write(self, key, status, message, results):
         """Append one row now (flushed, so an interruption loses nothing finished)."""
-        row = list(key) + [_text(results.get(n, float("nan"))) for n in self.result_names] \
-            + [status, one_line(message)]
+        row = list(key) + [_text(results.get(n, float("nan"))) for n in self.result_names] + [status, one_line(message)]
         self._writer.writerow(row)
         self._file.flush()
         self.rows[tuple(key)] = row

@@ -22,16 +22,16 @@ __all__ = ["INDEX_COLUMNS", "SWEEP_OUTPUTS", "point_indices", "sweep_point", "ru
 
 #: Columns of the stick-slip indices in ``sweep.csv``: (name, unit).
 INDEX_COLUMNS = [
-    ("stuck_fraction", "1"),     # time-weighted fraction of the window the bit is stuck
-    ("severity", "1"),           # (max - min bit speed) / (2 mean bit speed)
-    ("utr", "1"),                # (Omega0 - min bit speed) / Omega0
-    ("period", "s"),             # mean time between stick onsets (spectral if < 2 onsets)
+    ("stuck_fraction", "1"),  # time-weighted fraction of the window the bit is stuck
+    ("severity", "1"),  # (max - min bit speed) / (2 mean bit speed)
+    ("utr", "1"),  # (Omega0 - min bit speed) / Omega0
+    ("period", "s"),  # mean time between stick onsets (spectral if < 2 onsets)
     ("peak_bit_speed", "rad/s"),  # max bit speed
-    ("peak_ratio", "1"),         # max bit speed / Omega0
+    ("peak_ratio", "1"),  # max bit speed / Omega0
     ("min_bit_speed", "rad/s"),
     ("mean_bit_speed", "rad/s"),
-    ("bounce_fraction", "1"),    # time-weighted fraction with bit_bounce true (DLPM: 0)
-    ("stick_onsets", ""),        # stick onsets counted for the period
+    ("bounce_fraction", "1"),  # time-weighted fraction with bit_bounce true (DLPM: 0)
+    ("stick_onsets", ""),  # stick onsets counted for the period
 ]
 
 #: Outputs a sweep point records.
@@ -42,21 +42,29 @@ _trapezoid = getattr(np, "trapezoid", None) or np.trapz
 # ---------------------------------------------------------------------------
 # one point: the indices
 
+
 def point_indices(result, transient):
     """The :data:`INDEX_COLUMNS` of one record (fields bit_speed, surface_speed, stuck,
     optionally bit_bounce) after ``transient`` seconds (0 for a record of the window only)."""
-    ix = stick_slip_indices(result["time"], result["bit_speed"], result["surface_speed"],
-                            stuck=result["stuck"], transient=transient)
-    out = {"stuck_fraction": ix["stuck_fraction"], "severity": ix["severity"],
-           "utr": ix["utr"], "period": ix["period"], "peak_bit_speed": ix["max_bit_speed"],
-           "peak_ratio": ix["peak_ratio"], "min_bit_speed": ix["min_bit_speed"],
-           "mean_bit_speed": ix["mean_bit_speed"], "stick_onsets": ix["stick_onsets"]}
+    ix = stick_slip_indices(
+        result["time"], result["bit_speed"], result["surface_speed"], stuck=result["stuck"], transient=transient
+    )
+    out = {
+        "stuck_fraction": ix["stuck_fraction"],
+        "severity": ix["severity"],
+        "utr": ix["utr"],
+        "period": ix["period"],
+        "peak_bit_speed": ix["max_bit_speed"],
+        "peak_ratio": ix["peak_ratio"],
+        "min_bit_speed": ix["min_bit_speed"],
+        "mean_bit_speed": ix["mean_bit_speed"],
+        "stick_onsets": ix["stick_onsets"],
+    }
     if "bit_bounce" in (result.dtype.names or ()):
         t = result["time"]
         keep = t >= t[0] + transient - 1e-9 * max(abs(t[-1] - t[0]), 1.0)
         tk = t[keep]
-        out["bounce_fraction"] = float(_trapezoid(result["bit_bounce"][keep].astype(float), tk)
-                                       / (tk[-1] - tk[0]))
+        out["bounce_fraction"] = float(_trapezoid(result["bit_bounce"][keep].astype(float), tk) / (tk[-1] - tk[0]))
     else:
         out["bounce_fraction"] = float("nan")
     return out
@@ -76,8 +84,9 @@ def sweep_point(package, base, overrides):
 # the sweep
 
 
-def run_sweep(spec, out_dir, package=None, executor=None, progress=True, restart=False,
-              retry_failed=False, max_points=None):
+def run_sweep(
+    spec, out_dir, package=None, executor=None, progress=True, restart=False, retry_failed=False, max_points=None
+):
     """Simulate every point of ``spec`` and write ``out_dir/sweep.csv``.
 
     Parameters
@@ -114,8 +123,18 @@ def run_sweep(spec, out_dir, package=None, executor=None, progress=True, restart
     package = package or FmuPackage.from_path(default_fmu_path())
     axes = spec.axes
     jobs = point_jobs(spec)
-    store = ResultStore(Path(out_dir) / "sweep.csv", [a.column for a in axes],
-                        INDEX_COLUMNS, manifest("sweep", spec, package))
-    return run_jobs(sweep_point, jobs, package, store, executor or ExecutorSpec(),
-                    progress=progress, restart=restart, retry_failed=retry_failed,
-                    max_points=max_points, desc=spec.title)
+    store = ResultStore(
+        Path(out_dir) / "sweep.csv", [a.column for a in axes], INDEX_COLUMNS, manifest("sweep", spec, package)
+    )
+    return run_jobs(
+        sweep_point,
+        jobs,
+        package,
+        store,
+        executor or ExecutorSpec(),
+        progress=progress,
+        restart=restart,
+        retry_failed=retry_failed,
+        max_points=max_points,
+        desc=spec.title,
+    )

@@ -52,8 +52,7 @@ class FmuPackage:
         """Read an .fmu file."""
         path = Path(path)
         if not path.is_file():
-            raise FileNotFoundError(f"no FMU at {path} (build it with 'make fmu' or set "
-                                    "DRILLSIM_FMU to an FMU file)")
+            raise FileNotFoundError(f"no FMU at {path} (build it with 'make fmu' or set DRILLSIM_FMU to an FMU file)")
         data = path.read_bytes()
         return cls(data, hashlib.sha256(data).hexdigest(), path.name)
 
@@ -86,6 +85,7 @@ class _Unpacked:
         with zipfile.ZipFile(io.BytesIO(package.data)) as z:
             z.extractall(self.dir)
         from fmpy import read_model_description
+
         self.md = read_model_description(self.dir, validate=False)
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.identifier = self.md.coSimulation.modelIdentifier
@@ -122,8 +122,17 @@ def _raw(dll, name, argtypes):
     return f
 
 
-def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0,
-            stop_when_true=None, record_from=None, time_limit=None):
+def run_fmu(
+    package,
+    start_values,
+    stop_time,
+    step_size,
+    outputs,
+    start_time=0.0,
+    stop_when_true=None,
+    record_from=None,
+    time_limit=None,
+):
     """Simulate the FMU with constant inputs and record some outputs at every step.
 
     Parameters
@@ -186,14 +195,12 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
         elif v.type == "Boolean":
             bool_vr.append((name, v.valueReference))
         else:
-            raise ValueError(f"run_fmu records Real and Boolean outputs only, not {name} "
-                             f"({v.type})")
+            raise ValueError(f"run_fmu records Real and Boolean outputs only, not {name} ({v.type})")
     stop_flag = None
     if stop_when_true is not None:
         names = [n for n, _ in bool_vr]
         if stop_when_true[0] not in names:
-            raise ValueError(f"stop_when_true names {stop_when_true[0]}, which is not a recorded "
-                             "Boolean output")
+            raise ValueError(f"stop_when_true names {stop_when_true[0]}, which is not a recorded Boolean output")
         stop_flag = (names.index(stop_when_true[0]), float(stop_when_true[1]))
 
     # the communication points, exactly as fmpy's simulateCS computes them
@@ -256,8 +263,10 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
             n += 1
             time = nxt
             if n % 256 == 0 and time_module.monotonic() > deadline:
-                raise SimulationTimeout(f"the run exceeded its time_limit of {time_limit:g} s of wall clock "
-                                        f"at t = {time:g} s of stop_time = {stop_time:g} s")
+                raise SimulationTimeout(
+                    f"the run exceeded its time_limit of {time_limit:g} s of wall clock "
+                    f"at t = {time:g} s of stop_time = {stop_time:g} s"
+                )
         try:
             instance.fmu.terminate()
         except Exception as exc:
@@ -266,8 +275,9 @@ def run_fmu(package, start_values, stop_time, step_size, outputs, start_time=0.0
         instance.close()
 
     count = m
-    dtype = [("time", np.float64)] + [(name, np.float64) for name, _ in real_vr] + \
-        [(name, np.bool_) for name, _ in bool_vr]
+    dtype = (
+        [("time", np.float64)] + [(name, np.float64) for name, _ in real_vr] + [(name, np.bool_) for name, _ in bool_vr]
+    )
     result = np.empty(count, dtype=dtype)
     result["time"] = times[:count]
     for j, (name, _) in enumerate(real_vr):
