@@ -33,7 +33,7 @@ BUILD = ROOT / "_build" / "bench"
 sys.path.insert(0, str(ROOT / "bench"))
 sys.path.insert(0, str(ROOT / "tests" / "support"))
 
-from lumped_cases import FEED, THREE_DOF  # noqa: E402
+from lumped_cases import DLPM_FORMATION, DLPM_RGD, THREE_DOF  # noqa: E402
 from run_bench import BenchError, build_driver  # noqa: E402
 
 RPM = math.pi / 30
@@ -42,29 +42,7 @@ TARGETS = {"lumped": 5000.0, "dlpm": 1000.0}
 
 def axial_cases():
     """(name, target key, FMU start values) of the benchmarked configurations."""
-    formation = dict(
-        model="dlpm",
-        bit_rock_law="formation_contact",
-        hook_speed=FEED,
-        formation_stiffness=50e6,
-        rock_profile_amplitude=1e-3,
-        axial_damping=20000.0,
-    )
-    ad = dict(
-        model="dlpm",
-        bit_rock_law="rgd",
-        pipe_od=0.127,
-        pipe_id=0.108,
-        youngs_modulus=200e9,
-        shear_modulus=77e9,
-        density=8000.0,
-        bit_radius=0.108,
-        hook_speed=FEED,
-        wob_setpoint=0.0,
-        bha_damping=300.0,
-        bha_inertia=100.0,
-        axial_damping=0.0,
-    )
+    formation, ad = DLPM_FORMATION, DLPM_RGD
     return [
         ("lumped 3-DOF, formation contact, 5 rad/s (stick-slip)", "lumped", dict(THREE_DOF, drive_speed=5.0)),
         ("lumped 3-DOF, formation contact, 20 rad/s (bit bounce)", "lumped", dict(THREE_DOF, drive_speed=20.0)),

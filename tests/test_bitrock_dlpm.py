@@ -10,6 +10,7 @@ import pytest
 from scipy.optimize import brentq
 
 from fmu_session import Drillstring
+from lumped_cases import DLPM_FORMATION, DLPM_RGD
 from rgd_stability import distributed_roots, distributed_unstable_roots, steady
 
 G_ACC = 9.80665
@@ -21,33 +22,8 @@ TAU_AX = LENGTH * math.sqrt(RHO / E)
 FEED = 30.0 / 3600.0
 RPM = math.pi / 30
 
-FORMATION = dict(
-    model="dlpm",
-    bit_rock_law="formation_contact",
-    hook_speed=FEED,
-    formation_stiffness=50e6,
-    rock_profile_amplitude=1e-3,
-    axial_damping=20000.0,
-    axial_mass=40000.0,
-)
-# the Aarsnes-Detournay dimensional case (docs/theory/bit_rock.md) on the distributed string; a
-# BHA of 100 kg.m2 with 300 N.m.s/rad of damping, no axial damper (the line only)
-AD = dict(
-    model="dlpm",
-    bit_rock_law="rgd",
-    pipe_od=0.127,
-    pipe_id=0.108,
-    youngs_modulus=200e9,
-    shear_modulus=77e9,
-    density=8000.0,
-    bit_radius=0.108,
-    hook_speed=FEED,
-    wob_setpoint=0.0,
-    bha_damping=300.0,
-    bha_inertia=100.0,
-    axial_damping=0.0,
-    axial_mass=40000.0,
-)
+FORMATION = DLPM_FORMATION
+AD = DLPM_RGD
 LAW = dict(a=0.108, eps=60e6, zeta=0.6, sigma=60e6, wear=1.2e-3, mu=0.6, gamma=1.0)
 
 

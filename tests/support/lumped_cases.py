@@ -82,6 +82,37 @@ RGD_CASE = dict(
     wob_setpoint=0.0,
 )
 
+# The distributed string (model = dlpm) with the axial laws.  DLPM_FORMATION: string B
+# on a lobed formation; DLPM_RGD: the Aarsnes-Detournay dimensional case
+# (docs/theory/bit_rock.md) with a BHA of 100 kg.m2 and 300 N.m.s/rad of damping, no
+# axial damper (the line only).
+DLPM_FORMATION = dict(
+    model="dlpm",
+    bit_rock_law="formation_contact",
+    hook_speed=FEED,
+    formation_stiffness=50e6,
+    rock_profile_amplitude=1e-3,
+    axial_damping=20000.0,
+    axial_mass=40000.0,
+)
+
+DLPM_RGD = dict(
+    model="dlpm",
+    bit_rock_law="rgd",
+    pipe_od=0.127,
+    pipe_id=0.108,
+    youngs_modulus=200e9,
+    shear_modulus=77e9,
+    density=8000.0,
+    bit_radius=0.108,
+    hook_speed=FEED,
+    wob_setpoint=0.0,
+    bha_damping=300.0,
+    bha_inertia=100.0,
+    axial_damping=0.0,
+    axial_mass=40000.0,
+)
+
 NAVARRO_LOPEZ = dict(model="lumped", drive_mode="torque", karnopp_band=1e-6)  # the FMU's defaults
 
 

@@ -23,7 +23,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from lumped_cases import FEED, RGD_CASE, THREE_DOF  # noqa: E402
+from lumped_cases import DLPM_FORMATION, DLPM_RGD, RGD_CASE, THREE_DOF  # noqa: E402
 
 OUTPUTS = ["bit_speed", "surface_torque", "tob", "wob", "bit_angle", "twist"]
 RPM = math.pi / 30
@@ -44,41 +44,8 @@ CASES = [
         20.0,
         dict(drive_torque=14e3),
     ),
-    (
-        "dlpm_formation",
-        dict(
-            model="dlpm",
-            bit_rock_law="formation_contact",
-            hook_speed=FEED,
-            formation_stiffness=50e6,
-            rock_profile_amplitude=1e-3,
-            axial_damping=20000.0,
-            drive_speed=60 * RPM,
-        ),
-        10.0,
-        dict(mud_torque=500.0),
-    ),
-    (
-        "dlpm_rgd_30rpm",
-        dict(
-            model="dlpm",
-            bit_rock_law="rgd",
-            pipe_od=0.127,
-            pipe_id=0.108,
-            youngs_modulus=200e9,
-            shear_modulus=77e9,
-            density=8000.0,
-            bit_radius=0.108,
-            hook_speed=FEED,
-            wob_setpoint=0.0,
-            bha_damping=300.0,
-            bha_inertia=100.0,
-            axial_damping=0.0,
-            drive_speed=30 * RPM,
-        ),
-        10.0,
-        dict(drive_speed=40 * RPM),
-    ),
+    ("dlpm_formation", dict(DLPM_FORMATION, drive_speed=60 * RPM), 10.0, dict(mud_torque=500.0)),
+    ("dlpm_rgd_30rpm", dict(DLPM_RGD, drive_speed=30 * RPM), 10.0, dict(drive_speed=40 * RPM)),
     (
         "lumped_navarro_lopez",
         dict(model="lumped", drive_mode="torque", karnopp_band=1e-6),
