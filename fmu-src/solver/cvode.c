@@ -20,6 +20,8 @@
 /* CVODE's mxstep: internal steps allowed towards one target time.  CV_ONE_STEP
  * mode never counts them (every call is one step), so solver_step does. */
 #define MAX_STEPS_TOWARDS 100000L
+/* CVODE warnings logged per solver; later ones are only counted (logSolver at terminate) */
+#define WARNINGS_LOGGED 3
 /* Nordsieck arrays hold at most q + 1 = 13 vectors (Adams order 12) */
 #define MAX_NORDSIECK 13
 
@@ -41,6 +43,7 @@ struct Solver {
     SUNLinearSolver linear;
     SUNNonlinearSolver nonlinear;
     long restarts;
+    long warnings;     /* CVODE's warnings: the first WARNINGS_LOGGED are logged, the rest counted */
     double toward;     /* the target of the current run of solver_step calls */
     long steps_toward; /* steps taken towards it */
     long totals[5];    /* statistics before the last CVodeReInit, which zeroes CVODE's own */
@@ -353,7 +356,10 @@ static SUNLinearSolver user_linear_solver(Solver *s)
 static void error_handler(int code, const char *module, const char *function, char *msg, void *data)
 {
     Solver *s = (Solver *)data;
-    char *name = code == CV_WARNING ? NULL : CVodeGetReturnFlagName(code);
+    char *name;
+    /* a runaway can warn at every step: a few tell the story, the rest are counted */
+    if (code == CV_WARNING && ++s->warnings > WARNINGS_LOGGED) return;
+    name = code == CV_WARNING ? NULL : CVodeGetReturnFlagName(code);
     instance_log(s->inst, code < 0 ? fmi2Error : fmi2Warning, code < 0 ? LOG_STATUS_ERROR : LOG_STATUS_WARNING,
                  "%s %s (%s): %s", module, function,
                  code == CV_WARNING ? "CV_WARNING"
@@ -471,7 +477,7 @@ int solver_reinit(Solver *s, double t0, const double *y0)
     read_counters(s, c);
     for (i = 0; i < 5; i++) s->totals[i] += c[i];
     s->restarts++;
-    s->steps_toward = 0; /* a restored copy restarts too: both count alike */
+    /* steps_toward runs on: a run of restarts towards one target must not reset the limit */
     s->nordsieck_q = 0;
     memcpy(DATA(s->y), y0, (size_t)s->config.n * sizeof(double));
     return check(s, CVodeReInit(s->cvode, t0, s->y), "CVodeReInit");
@@ -563,4 +569,7 @@ void solver_log_statistics(Solver *s, const char *model)
                  "CVODE statistics (%s, %d states): %ld steps, %ld right-hand-side evaluations, %ld error test "
                  "failures, %ld nonlinear iterations, %ld root-function evaluations, %ld restarts",
                  model, s->config.n, c[0], c[1], c[2], c[3], c[4], s->restarts);
+    if (s->warnings > WARNINGS_LOGGED)
+        instance_log(s->inst, fmi2OK, LOG_SOLVER, "CVODE (%s): %ld warnings, the first %d of them logged", model,
+                     s->warnings, WARNINGS_LOGGED);
 }

@@ -44,6 +44,24 @@ void integrator_free(Integrator *I)
     memset(I, 0, sizeof *I);
 }
 
+void integrator_begin_step(Integrator *I, double h)
+{
+    I->events_in_step = 0;
+    I->step_size = h;
+}
+
+/* one more event (a root handled, a hold left) in this step: too many is a runaway */
+static int count_event(Integrator *I, double t)
+{
+    if (++I->events_in_step <= 1000 + 1e5 * I->step_size) return 0;
+    instance_log(I->inst, fmi2Error, LOG_STATUS_ERROR,
+                 "%s: %ld events (stick/slip or contact changes) within one communication step of %g s, at t = %.9g "
+                 "s: the modes chatter without the solution moving on (a stiffness, damping or speed too large to "
+                 "resolve?)",
+                 I->name, I->events_in_step, I->step_size, t);
+    return 1;
+}
+
 int integrator_restart(Integrator *I, double t, const double *y)
 {
     I->root_pending = 0;
@@ -77,12 +95,13 @@ int integrator_advance(Integrator *I, double t_to, double t_end)
         if (I->root_pending) {
             if (I->t_root > t_to) break;
             I->root_pending = 0;
-            if (record(I, I->t_root, I->t_root) || I->hooks.handle_root(I->model, I->t_root, I->y_root, I->root_info))
+            if (count_event(I, I->t_root) || record(I, I->t_root, I->t_root) ||
+                I->hooks.handle_root(I->model, I->t_root, I->y_root, I->root_info))
                 return 1;
         }
         if (I->holding) {
             if (I->t_held >= t_to) break;
-            if (I->hooks.advance_held(I->model, t_to, t_end)) return 1;
+            if (I->hooks.advance_held(I->model, t_to, t_end) || (!I->holding && count_event(I, I->t_held))) return 1;
             continue;
         }
         if (solver_time(I->solver) >= t_to) break;

@@ -45,6 +45,9 @@ typedef struct {
     /* the model knows the solution exactly without the solver: y_held up to t_held */
     int holding;
     double t_held, *y_held;
+    /* events within the present communication step, against a runaway */
+    long events_in_step;
+    double step_size;
     /* the last dense-output evaluation, reused for the same time (within dense_match relative) */
     int dense_valid;
     double dense_t, *dense_y, dense_match;
@@ -56,6 +59,10 @@ int integrator_init(Integrator *I, Instance *inst, const char *name, const Solve
                     const double *y0, const IntegratorHooks *hooks, void *model, double dense_match);
 void integrator_free(Integrator *I);
 
+/* A communication step of size h begins: the limit on events (roots handled, holds
+ * left) within it is 1000 + 1e5 h (an event every 10 us of simulated time on
+ * average), beyond which the modes chatter and the step fails saying so. */
+void integrator_begin_step(Integrator *I, double h);
 /* restart the solver from (t, y): after anything that changes the state or the right-hand side discontinuously */
 int integrator_restart(Integrator *I, double t, const double *y);
 /* from t on the solution is y, until the model says otherwise (advance_held) */

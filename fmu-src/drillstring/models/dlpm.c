@@ -297,6 +297,7 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
     double t = m->t_comm, w_new = V(inst, drive_speed), v_new = V(inst, hook_speed);
     double chunk = m->delay_min - 4 * m->dt;
     const double *y;
+    integrator_begin_step(&m->loop, t_end - m->t_comm);
 
     if (inst->inputs_changed && rhs_inputs_changed(m, inst)) {
         /* what the solver computed past t_comm assumed the old inputs */

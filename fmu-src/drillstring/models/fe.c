@@ -94,6 +94,7 @@ static int fe_step(Instance *inst, void *model, double t_end)
 {
     Fe *m = (Fe *)model;
     const double *y;
+    integrator_begin_step(&m->loop, t_end - m->t_comm);
     if (inst->inputs_changed && rhs_inputs_changed(m, inst)) {
         read_inputs(m, inst);
         set_references(m, V(inst, drive_speed), V(inst, hook_speed));

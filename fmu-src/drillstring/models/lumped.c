@@ -225,6 +225,7 @@ static int lumped_step(Instance *inst, void *model, double t_end)
 {
     Lumped *m = (Lumped *)model;
     const double *y;
+    integrator_begin_step(&m->loop, t_end - m->t_comm);
     if (inst->inputs_changed && inputs_differ(m, inst)) {
         /* what the solver computed past t_comm assumed the old inputs */
         if (record_to(m, m->t_comm)) return 1;
