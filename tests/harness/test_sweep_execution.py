@@ -257,9 +257,11 @@ def test_a_point_that_kills_its_worker_is_recorded_failed_and_the_rest_finish(tm
 
 def test_a_point_past_its_time_limit_is_a_failed_row_and_the_others_finish(tmp_path):
     """[base] time_limit: a DLPM point with a wave history sampled every microsecond
-    (a thousand times the default's work) goes past 1 s of wall clock and becomes a
+    (a thousand times the default's work) goes past 10 s of wall clock and becomes a
     'failed' row whose message names the limit and the simulated time reached; the
-    point at the default 1 ms finishes 'ok' with the same row as without a limit."""
+    point at the default 1 ms finishes 'ok' with the same row as without a limit.  (The
+    limit leaves the 1 ms point, about 2 s on an idle 2-core machine, room for a loaded
+    one; the 1 us point needs some thousand seconds.)"""
     text = (
         SMALL_SWEEP.replace("stop_time = 30.0", "stop_time = 300.0")
         .replace("[axes]\n", "[axes]\nwave_sample_time = [0.001, 1e-6]\n")
@@ -268,14 +270,14 @@ def test_a_point_past_its_time_limit_is_a_failed_row_and_the_others_finish(tmp_p
             'drive_speed = { values = [40, 100, 160], unit = "rpm" }', 'drive_speed = { values = [100], unit = "rpm" }'
         )
     )
-    limited = text.replace("transient = 10.0", "transient = 10.0\ntime_limit = 1.0")
+    limited = text.replace("transient = 10.0", "transient = 10.0\ntime_limit = 10.0")
     s = run_sweep(spec_of(limited), tmp_path / "limited", package(), ExecutorSpec(workers=0), progress=False)
     header, *body = rows(tmp_path / "limited" / "sweep.csv")
     table = {float(r[0]): r for r in body}
     status, message = header.index("status"), header.index("message")
     assert s["ok"] == 1 and s["failed"] == 1
     assert table[1e-6][status] == "failed"
-    assert "time_limit of 1 s" in table[1e-6][message]
+    assert "time_limit of 10 s" in table[1e-6][message]
     reached = float(table[1e-6][message].split(" at t = ")[1].split(" s")[0])
     assert 0 < reached < 300.0
     assert table[0.001][status] == "ok"
