@@ -306,10 +306,13 @@ class Scenario:
             for n, v in variables.items()
             if v.causality == "parameter" and n not in _MANAGED and n not in STRING_KEYS and n not in BIT_KEYS
         )
-        for key in self.fmu:
+        for key, value in self.fmu.items():
             v = variables.get(key)
             if v is None or v.causality != "parameter":
                 self._checker.fail("[fmu]", f"unknown key '{key}'; allowed keys: {_allowed(params)}")
+            whole = isinstance(value, bool) or not isinstance(value, float) or value.is_integer()
+            if v.type in ("Integer", "Enumeration") and not whole:
+                self._checker.fail("[fmu]", f"{key} = {value!r} is not a whole number ({key} is an {v.type})")
 
     def schedule_object(self, md=None):
         """The :class:`Schedule`; values before the first entry are the FMU's

@@ -54,6 +54,16 @@ def test_bad_scenario_names_the_key_and_the_allowed_values(text, message):
         parse_scenario(text)
 
 
+def test_a_fraction_for_an_integer_fmu_parameter_is_named():
+    """issue 13, item 7: [fmu] fe_pipe_elements = 2.5 ran 2 while the scenario said 2.5."""
+    from drillsim.fmu import model_description
+
+    sc = parse_scenario("[fmu]\nfe_pipe_elements = 2.5")
+    with pytest.raises(ScenarioError, match=r"\[fmu\]: fe_pipe_elements = 2.5 is not a whole number"):
+        sc.check_against(model_description())
+    parse_scenario("[fmu]\nfe_pipe_elements = 12").check_against(model_description())
+
+
 def test_unknown_fmu_parameter_is_named_against_the_model_description():
     from drillsim.fmu import model_description
 

@@ -112,6 +112,15 @@ def test_every_example_sweep_file_loads(path):
         ("[base]\nstop_time = 10.0\nstep_size = 0.002\n", "[base] transient is missing"),
         (BASE.replace("transient = 1.0", "transient = 10.0"), "transient = 10.0 s must be >= 0 and below stop_time"),
         (BASE + "[axis]\nmu_static = [1]\n", "unknown key 'axis'"),
+        # issue 13, item 7: an Integer axis with fractions ran 2 every time while the CSV said 2.5
+        (
+            BASE + "[axes]\nfe_pipe_elements = [2, 2.5, 2.9]\n",
+            "2.5 is not a whole number (fe_pipe_elements is an Integer)",
+        ),
+        (
+            BASE + "[axes]\nfe_modes = { start = 1, stop = 2, num = 3 }\n",
+            "1.5 is not a whole number (fe_modes is an Integer)",
+        ),
     ],
 )
 def test_bad_sweep_files_get_an_error_that_names_the_key(text, message):

@@ -372,7 +372,7 @@ def _axis(md, variables, name, spec, where):
         factor, offset, unit = 1.0, 0.0, ""
     else:
         factor, offset, unit = unit_conversion(md, var, unit, where)
-        values = tuple(check_number(v, where) for v in raw)
+        values = tuple(_scalar(var, v, where) for v in raw)
     if len(set(values)) != len(values):
         raise SweepError(f"{where}: repeated values {list(values)}")
     return Axis(name, values, unit, factor, offset)
@@ -465,7 +465,10 @@ def _scalar(var, value, where):
         if isinstance(value, bool):
             return value
         raise SweepError(f"{where}: {value!r} is not true or false")
-    return check_number(value, where)
+    number = check_number(value, where)
+    if var.type == "Integer" and not number.is_integer():
+        raise SweepError(f"{where}: {value!r} is not a whole number ({var.name} is an Integer)")
+    return number
 
 
 def _item_name(var, value):
