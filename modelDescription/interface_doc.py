@@ -215,6 +215,13 @@ flags: `canHandleVariableCommunicationStepSize`, `canGetAndSetFMUstate` and
 - FMU states are deep copies; a run replayed from a restored or deserialized state
   repeats the original bit for bit; `fmi2Reset` returns to the state after
   instantiation.
+- A state handed back is trusted only after the checks of `fmi2ExitInitializationMode`
+  (a checksum over its bytes, a valid state word, every parameter and input within its
+  limits, the model's own checks); a refused state gives `fmi2Error` naming the word or
+  the variable and leaves the instance as it was. An `FMUstate` pointer that is not a
+  live state of the instance is never dereferenced: `fmi2DeSerializeFMUstate` always
+  returns a new state, `fmi2GetFMUstate` reuses only a live one, and `fmi2FreeInstance`
+  frees the states still held.
 - Instances share nothing: two instances stepped from two threads give the results each
   gives alone.
 """.splitlines()

@@ -77,12 +77,12 @@ def test_corrupt_or_foreign_bytes_are_rejected():
         assert expect_error(a.fmu.deSerializeFMUstate, b"not a state at all")
         foreign = blob[:16] + b"{00000000-0000-0000-0000-000000000000}" + blob[16 + 38 :]
         assert expect_error(a.fmu.deSerializeFMUstate, foreign)
-        truncated = a.fmu.deSerializeFMUstate(blob[: len(blob) // 2])
-        assert expect_error(a.fmu.setFMUstate, truncated)
+        # the checksum at the end refuses truncated bytes already at deserialization
+        assert expect_error(a.fmu.deSerializeFMUstate, blob[: len(blob) // 2])
         messages = " | ".join(a.errors())
         assert "not a Drillstring FMU state" in messages
         assert "another build of the FMU" in messages
-        assert "truncated or corrupt" in messages or "could not restore" in messages
+        assert "truncated or corrupt" in messages
 
 
 def test_run_after_reset_equals_a_fresh_run_bit_for_bit():

@@ -10,10 +10,6 @@
 
 /* A relative tolerance on the communication point: masters accumulate t += h */
 #define TIME_TOLERANCE 1e-9
-/* The FMU's clock stays within +-MAX_TIME s (31.7 years): there a double still
- * resolves 0.12 us, finer than any model's time step (wave_sample_time >= 1 us).
- * Beyond it grid times t0 + k dt stop advancing and the models would loop. */
-#define MAX_TIME 1e9
 
 static fmi2Status fail(Instance *inst, FmiState new_state)
 {
@@ -128,6 +124,7 @@ void fmi2FreeInstance(fmi2Component c)
     if (!inst) return;
     LOG_CALL(inst, "fmi2FreeInstance() in state %s", state_name(inst->state));
     free_model(inst);
+    free_states(inst);
     free(inst->resource_dir);
     free(inst->name);
     free(inst);

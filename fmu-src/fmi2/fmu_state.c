@@ -1,23 +1,121 @@
 /* FMU states of the FMI 2.0 layer: fmi2GetFMUstate, fmi2SetFMUstate,
  * fmi2FreeFMUstate and their serialization (through serialize.h).
  * An FMU state is the serialized instance: the same bytes serve get/set and
- * serialize/deserialize, so every copy is deep and holds no pointers. */
+ * serialize/deserialize, so every copy is deep and holds no pointers.
+ *
+ * The bytes end in an FNV-1a checksum of everything before it.  A state is
+ * trusted only after the same checks as fmi2ExitInitializationMode: a valid
+ * state-machine word with a consistent has-model flag, finite times and values,
+ * the range checks of every parameter and input and the model's validate.  A
+ * refused state changes nothing.
+ *
+ * Ownership (FMI 2.0.4 section 2.1.8): every state is on its instance's list of
+ * live states.  An FMUstate argument is looked up there before it is touched, so
+ * a freed, foreign or uninitialised pointer is refused and never dereferenced.
+ * fmi2GetFMUstate reuses *FMUstate only when it is a live state of this instance
+ * (the standard's "previously returned FMUstate"), otherwise it allocates.
+ * fmi2DeSerializeFMUstate always allocates: the standard gives *FMUstate no
+ * meaning on entry, so the FMU cannot know that the importer gave up the state it
+ * points to.  fmi2FreeInstance frees the live states still held ("frees all the
+ * allocated memory ... allocated by the functions of the FMU interface"). */
+#include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi2/internal.h"
 
 #define STATE_MAGIC 0x53465344L /* "DSFS" */
-#define STATE_FORMAT 1L
+#define STATE_FORMAT 2L
+#define CHECKSUM_SIZE sizeof(uint64_t)
 
-typedef struct {
+struct FmuState {
+    struct FmuState *next; /* Instance.states */
     size_t size;
     unsigned char *data;
-} FmuState;
+};
+typedef struct FmuState FmuState;
+
+/* The states a state can be saved in, with the has-model flags each allows */
+#define STATES_WITHOUT_MODEL (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_ERROR)
+#define STATES_WITH_MODEL (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_TERMINATED | STATE_ERROR)
+
+/* What a state's bytes hold before the model's part */
+typedef struct {
+    char model[32];
+    long state, inputs_changed, has_model;
+    double time, start_time, tolerance;
+    double values[VR_MAX];
+    Reader r; /* stands at the model's part */
+} Saved;
+
+static uint64_t fnv1a(const unsigned char *p, size_t n)
+{
+    uint64_t h = 14695981039346656037ull;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+/* ---- the list of live states ---------------------------------------------------- */
+
+static FmuState *live_state(const Instance *inst, const void *p)
+{
+    FmuState *s;
+    if (!p) return NULL;
+    for (s = inst->states; s; s = s->next)
+        if ((const void *)s == p) return s;
+    return NULL;
+}
+
+static FmuState *new_state(Instance *inst)
+{
+    FmuState *s = (FmuState *)calloc(1, sizeof *s);
+    if (!s) return NULL;
+    s->next = inst->states;
+    inst->states = s;
+    return s;
+}
+
+static void delete_state(Instance *inst, FmuState *s)
+{
+    FmuState **p;
+    for (p = &inst->states; *p; p = &(*p)->next) {
+        if (*p == s) {
+            *p = s->next;
+            break;
+        }
+    }
+    free(s->data);
+    free(s);
+}
+
+void free_states(Instance *inst)
+{
+    while (inst->states) delete_state(inst, inst->states);
+}
+
+/* the state p if it is a live state of this instance, else NULL (logged) */
+static FmuState *owned_state(Instance *inst, const char *fn, const void *p)
+{
+    FmuState *s = live_state(inst, p);
+    if (!s)
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "%s: FMUstate = %p is no live state of this instance (NULL, freed already, of another "
+                     "instance or never handed out; move states between instances serialized)",
+                     fn, p);
+    return s;
+}
+
+/* ---- writing and checking the bytes --------------------------------------------- */
 
 static int write_state(Instance *inst, Writer *w)
 {
     char guid[64] = {0}, model[32] = {0};
+    uint64_t sum;
     strncpy(guid, MODEL_GUID, sizeof guid - 1);
     if (inst->ops) strncpy(model, inst->ops->name, sizeof model - 1);
     put_int(w, STATE_MAGIC);
@@ -32,39 +130,152 @@ static int write_state(Instance *inst, Writer *w)
     put_doubles(w, inst->values, VR_MAX);
     put_int(w, inst->model != NULL);
     if (inst->model && inst->ops->save(inst, inst->model, w)) return 1;
+    if (w->failed) return 1;
+    sum = fnv1a(w->data, w->size);
+    put_bytes(w, &sum, sizeof sum);
     return w->failed;
 }
 
-/* Check a state's header; on success the reader stands after it. */
-static int read_header(Instance *inst, const char *fn, Reader *r, char model[32])
+static int bad_time(double t) { return !isfinite(t) || fabs(t) > MAX_TIME; }
+
+/* Read and check everything before the model's part.  Refuses (logged, 1) bytes
+ * of another kind, format or build, a checksum that does not match, a state word
+ * the FMU cannot be saved in, a has-model flag inconsistent with it and values
+ * the FMU would have refused to take. */
+static int read_saved(Instance *inst, const char *fn, const unsigned char *data, size_t size, Saved *s)
 {
     char guid[64];
+    uint64_t stored, sum;
+    int i, bad = 0;
+    Reader *r = &s->r;
+    r->data = data, r->size = size, r->pos = 0, r->failed = 0;
     if (get_int(r) != STATE_MAGIC) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the bytes are not a Drillstring FMU state", fn);
         return 1;
     }
     if (get_int(r) != STATE_FORMAT) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state was saved in another state format", fn);
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "%s: the state was saved in another state format (this FMU reads format %ld)", fn, STATE_FORMAT);
         return 1;
     }
     get_bytes(r, guid, sizeof guid);
-    get_bytes(r, model, 32);
     guid[sizeof guid - 1] = 0;
-    model[31] = 0;
     if (r->failed || strcmp(guid, MODEL_GUID) != 0) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
                      "%s: the state was saved by another build of the FMU (GUID %s, this one %s)", fn,
                      r->failed ? "unreadable" : guid, MODEL_GUID);
         return 1;
     }
-    return 0;
+    /* nothing else is read before the checksum matches */
+    if (size < r->pos + CHECKSUM_SIZE) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state is truncated or corrupt (%zu bytes)", fn, size);
+        return 1;
+    }
+    memcpy(&stored, data + size - CHECKSUM_SIZE, sizeof stored);
+    sum = fnv1a(data, size - CHECKSUM_SIZE);
+    if (stored != sum) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "%s: the state is truncated or corrupt (%zu bytes; its checksum is 0x%016llx, its bytes give "
+                     "0x%016llx)",
+                     fn, size, (unsigned long long)stored, (unsigned long long)sum);
+        return 1;
+    }
+    r->size = size - CHECKSUM_SIZE;
+    get_bytes(r, s->model, sizeof s->model);
+    s->model[sizeof s->model - 1] = 0;
+    s->state = get_int(r);
+    s->time = get_double(r);
+    s->start_time = get_double(r);
+    s->tolerance = get_double(r);
+    s->inputs_changed = get_int(r);
+    get_doubles(r, s->values, VR_MAX);
+    s->has_model = get_int(r);
+    if (r->failed) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state is truncated or corrupt", fn);
+        return 1;
+    }
+    if (!(s->state & (STATES_WITHOUT_MODEL | STATES_WITH_MODEL)) || (s->state & (s->state - 1))) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "%s: the state's state-machine word is %ld, not one a state is saved in (Instantiated = %d, "
+                     "InitializationMode = %d, StepComplete = %d, Terminated = %d, Error = %d)",
+                     fn, s->state, STATE_INSTANTIATED, STATE_INITIALIZATION, STATE_STEP_COMPLETE, STATE_TERMINATED,
+                     STATE_ERROR);
+        return 1;
+    }
+    if (!((s->has_model == 0 && (s->state & STATES_WITHOUT_MODEL)) ||
+          (s->has_model == 1 && (s->state & STATES_WITH_MODEL)))) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "%s: the state's has-model flag is %ld, inconsistent with its state %s (which %s)", fn,
+                     s->has_model, state_name((FmiState)s->state),
+                     s->state & STATES_WITHOUT_MODEL ? (s->state & STATES_WITH_MODEL ? "takes 0 or 1" : "takes 0")
+                                                     : "takes 1");
+        return 1;
+    }
+    if (s->inputs_changed != 0 && s->inputs_changed != 1) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state's inputs-changed flag is %ld, not 0 or 1", fn,
+                     s->inputs_changed);
+        return 1;
+    }
+    if (bad_time(s->time) || bad_time(s->start_time) || s->time < s->start_time) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
+                     "%s: the state's time %.17g s and start time %.17g s must be finite, within +-%g s and "
+                     "time >= start time",
+                     fn, s->time, s->start_time, MAX_TIME);
+        return 1;
+    }
+    if (!isfinite(s->tolerance) || s->tolerance < 0) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state's tolerance %.17g must be finite and >= 0", fn,
+                     s->tolerance);
+        return 1;
+    }
+    /* parameters pass their range checks at fmi2ExitInitializationMode (so in a
+     * state with a model), inputs whenever they are set */
+    for (i = 0; i < VARIABLE_COUNT; i++) {
+        const VariableInfo *v = &VARIABLES[i];
+        double x = s->values[v->vr];
+        if (v->causality != CAUSALITY_PARAMETER && v->causality != CAUSALITY_INPUT) continue;
+        if (!isfinite(x)) {
+            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state holds %s = %g, not a finite number", fn,
+                         v->name, x);
+            bad = 1;
+        } else if (v->causality == CAUSALITY_INPUT || s->has_model) {
+            bad |= check_range(inst, v, x, fn);
+        }
+    }
+    return bad;
 }
+
+/* The model checks of fmi2ExitInitializationMode on a saved state with a model:
+ * its model is the one its parameters select and passes validate.  Leaves
+ * inst->values as it found them; sets *ops. */
+static int check_saved_model(Instance *inst, const char *fn, const Saved *s, const ModelOps **ops)
+{
+    double keep[VR_MAX];
+    int bad;
+    memcpy(keep, inst->values, sizeof keep);
+    memcpy(inst->values, s->values, sizeof keep);
+    *ops = model_ops(inst);
+    if (!*ops || strcmp((*ops)->name, s->model) != 0) {
+        memcpy(inst->values, keep, sizeof keep);
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state holds model \"%s\", its parameters select %s",
+                     fn, s->model, *ops ? (*ops)->name : "none");
+        return 1;
+    }
+    inst->check_fn = fn;
+    bad = (*ops)->validate(inst);
+    inst->check_fn = NULL;
+    memcpy(inst->values, keep, sizeof keep);
+    return bad;
+}
+
+/* ---- the entry points ------------------------------------------------------------ */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     Instance *inst = (Instance *)c;
     Writer w = {NULL, 0, 0, 0};
     FmuState *s;
+    fmi2Status status = fmi2OK;
     if (bad_state(inst, "fmi2GetFMUstate", MASK_FMU_STATE)) return fmi2Error;
     LOG_CALL(inst, "fmi2GetFMUstate()");
     if (!state) {
@@ -76,11 +287,20 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2GetFMUstate: could not save the state");
         return fmi2Error;
     }
-    s = (FmuState *)*state;
+    /* a previously returned state is reused; any other pointer is left alone */
+    s = live_state(inst, *state);
     if (!s) {
-        s = (FmuState *)calloc(1, sizeof *s);
+        if (*state) {
+            instance_log(inst, fmi2Warning, LOG_STATUS_WARNING,
+                         "fmi2GetFMUstate: *FMUstate = %p is neither NULL nor a live state of this instance; it is "
+                         "left alone and a new state is returned",
+                         *state);
+            status = fmi2Warning;
+        }
+        s = new_state(inst);
         if (!s) {
             free(w.data);
+            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2GetFMUstate: out of memory");
             return fmi2Error;
         }
     }
@@ -88,85 +308,68 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
     s->data = w.data;
     s->size = w.size;
     *state = s;
-    return fmi2OK;
+    return status;
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 {
     Instance *inst = (Instance *)c;
-    const FmuState *s = (const FmuState *)state;
-    Reader r;
-    char model[32];
-    double values[VR_MAX];
-    FmiState saved_state;
-    double time, start_time, tolerance;
-    long inputs_changed, has_model;
+    const char *fn = "fmi2SetFMUstate";
+    const FmuState *s;
+    Saved saved;
     int i;
-    const ModelOps *ops;
+    const ModelOps *ops = NULL;
     void *m = NULL;
 
-    if (bad_state(inst, "fmi2SetFMUstate", MASK_FMU_STATE)) return fmi2Error;
+    if (bad_state(inst, fn, MASK_FMU_STATE)) return fmi2Error;
     LOG_CALL(inst, "fmi2SetFMUstate()");
-    if (!s || !s->data) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetFMUstate: FMUstate is NULL");
-        return fmi2Error;
-    }
-    r.data = s->data, r.size = s->size, r.pos = 0, r.failed = 0;
-    if (read_header(inst, "fmi2SetFMUstate", &r, model)) return fmi2Error;
-    saved_state = (FmiState)get_int(&r);
-    time = get_double(&r);
-    start_time = get_double(&r);
-    tolerance = get_double(&r);
-    inputs_changed = get_int(&r);
-    get_doubles(&r, values, VR_MAX);
-    has_model = get_int(&r);
-    if (r.failed) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetFMUstate: the state is truncated or corrupt");
-        return fmi2Error;
-    }
+    s = owned_state(inst, fn, state);
+    if (!s) return fmi2Error;
+    if (read_saved(inst, fn, s->data, s->size, &saved)) return fmi2Error;
     /* a state belongs to one configuration: every fixed parameter must agree */
     if (inst->state != STATE_INSTANTIATED) {
         for (i = 0; i < VARIABLE_COUNT; i++) {
             const VariableInfo *v = &VARIABLES[i];
             if (v->causality == CAUSALITY_PARAMETER && v->variability == VARIABILITY_FIXED &&
-                values[v->vr] != inst->values[v->vr]) {
+                saved.values[v->vr] != inst->values[v->vr]) {
                 instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
                              "fmi2SetFMUstate: the state was saved with %s = %.17g %s, this instance has %.17g",
-                             v->name, values[v->vr], v->unit, inst->values[v->vr]);
+                             v->name, saved.values[v->vr], v->unit, inst->values[v->vr]);
                 return fmi2Error;
             }
         }
     }
-    ops = NULL;
-    if (has_model) {
+    if (saved.has_model) {
         double keep[VR_MAX], keep_time = inst->time;
+        if (check_saved_model(inst, fn, &saved, &ops)) return fmi2Error;
         memcpy(keep, inst->values, sizeof keep);
-        memcpy(inst->values, values, sizeof values);
-        ops = model_ops(inst);
-        if (!ops || strcmp(ops->name, model) != 0) {
-            memcpy(inst->values, keep, sizeof keep);
-            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetFMUstate: the state holds model %s", model);
-            return fmi2Error;
-        }
+        memcpy(inst->values, saved.values, sizeof keep);
         /* build the model from the saved parameters at the saved start, then load its state */
-        inst->time = start_time;
-        if (ops->create(inst, &m) || ops->restore(inst, m, &r) || r.failed) {
+        inst->time = saved.start_time;
+        inst->check_fn = fn;
+        if (ops->create(inst, &m) || ops->restore(inst, m, &saved.r) || saved.r.failed || saved.r.pos != saved.r.size) {
+            inst->check_fn = NULL;
             if (m) ops->free(m);
             memcpy(inst->values, keep, sizeof keep);
             inst->time = keep_time;
-            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetFMUstate: could not restore the %s state", model);
+            instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetFMUstate: could not restore the %s state",
+                         saved.model);
             return fmi2Error;
         }
+        inst->check_fn = NULL;
+    } else if (saved.r.pos != saved.r.size) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetFMUstate: the state is truncated or corrupt");
+        return fmi2Error;
     }
     free_model(inst);
-    memcpy(inst->values, values, sizeof values);
+    memcpy(inst->values, saved.values, sizeof saved.values);
     inst->ops = ops;
     inst->model = m;
-    inst->state = saved_state;
-    inst->time = time;
-    inst->start_time = start_time;
-    inst->tolerance = tolerance;
-    inst->inputs_changed = (int)inputs_changed;
+    inst->state = (FmiState)saved.state;
+    inst->time = saved.time;
+    inst->start_time = saved.start_time;
+    inst->tolerance = saved.tolerance;
+    inst->inputs_changed = (int)saved.inputs_changed;
     return fmi2OK;
 }
 
@@ -177,9 +380,9 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
     if (bad_state(inst, "fmi2FreeFMUstate", MASK_FMU_STATE)) return fmi2Error;
     LOG_CALL(inst, "fmi2FreeFMUstate()");
     if (!state || !*state) return fmi2OK;
-    s = (FmuState *)*state;
-    free(s->data);
-    free(s);
+    s = owned_state(inst, "fmi2FreeFMUstate", *state);
+    if (!s) return fmi2Error;
+    delete_state(inst, s);
     *state = NULL;
     return fmi2OK;
 }
@@ -187,25 +390,30 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
     Instance *inst = (Instance *)c;
+    const FmuState *s;
     if (bad_state(inst, "fmi2SerializedFMUstateSize", MASK_FMU_STATE)) return fmi2Error;
     LOG_CALL(inst, "fmi2SerializedFMUstateSize()");
-    if (!state || !size) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SerializedFMUstateSize: NULL argument");
+    if (!size) {
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SerializedFMUstateSize: size is NULL");
         return fmi2Error;
     }
-    *size = ((FmuState *)state)->size;
+    s = owned_state(inst, "fmi2SerializedFMUstateSize", state);
+    if (!s) return fmi2Error;
+    *size = s->size;
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
 {
     Instance *inst = (Instance *)c;
-    const FmuState *s = (const FmuState *)state;
+    const FmuState *s;
     if (bad_state(inst, "fmi2SerializeFMUstate", MASK_FMU_STATE)) return fmi2Error;
     LOG_CALL(inst, "fmi2SerializeFMUstate()");
-    if (!s || !bytes || size < s->size) {
+    s = owned_state(inst, "fmi2SerializeFMUstate", state);
+    if (!s) return fmi2Error;
+    if (!bytes || size < s->size) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SerializeFMUstate: buffer of %zu bytes for a state of %zu",
-                     size, s ? s->size : 0);
+                     bytes ? size : 0, s->size);
         return fmi2Error;
     }
     memcpy(bytes, s->data, s->size);
@@ -215,27 +423,32 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte b
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state)
 {
     Instance *inst = (Instance *)c;
-    Reader r;
-    char model[32];
+    const char *fn = "fmi2DeSerializeFMUstate";
+    Saved saved;
     FmuState *s;
-    if (bad_state(inst, "fmi2DeSerializeFMUstate", MASK_FMU_STATE)) return fmi2Error;
-    LOG_CALL(inst, "fmi2DeSerializeFMUstate()");
+    unsigned char *data;
+    if (bad_state(inst, fn, MASK_FMU_STATE)) return fmi2Error;
+    LOG_CALL(inst, "fmi2DeSerializeFMUstate(size = %zu)", size);
     if (!bytes || !state) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2DeSerializeFMUstate: NULL argument");
         return fmi2Error;
     }
-    r.data = (const unsigned char *)bytes, r.size = size, r.pos = 0, r.failed = 0;
-    if (read_header(inst, "fmi2DeSerializeFMUstate", &r, model)) return fmi2Error;
-    s = (FmuState *)calloc(1, sizeof *s);
-    if (!s) return fmi2Error;
-    s->data = (unsigned char *)malloc(size);
-    if (!s->data) {
-        free(s);
+    if (read_saved(inst, fn, (const unsigned char *)bytes, size, &saved)) return fmi2Error;
+    if (saved.has_model) {
+        const ModelOps *ops;
+        if (check_saved_model(inst, fn, &saved, &ops)) return fmi2Error;
+    }
+    /* *state is output only: whatever it held is neither read nor freed */
+    data = (unsigned char *)malloc(size);
+    s = data ? new_state(inst) : NULL;
+    if (!s) {
+        free(data);
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2DeSerializeFMUstate: out of memory for %zu bytes", size);
         return fmi2Error;
     }
-    memcpy(s->data, bytes, size);
+    memcpy(data, bytes, size);
+    s->data = data;
     s->size = size;
-    if (*state) fmi2FreeFMUstate(c, state);
     *state = s;
     return fmi2OK;
 }

@@ -66,7 +66,8 @@ int instance_require(Instance *inst, int ok, const char *fmt, ...)
     va_start(args, fmt);
     vsnprintf(message, sizeof message, fmt, args);
     va_end(args);
-    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2ExitInitializationMode: %s", message);
+    instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: %s",
+                 inst->check_fn ? inst->check_fn : "fmi2ExitInitializationMode", message);
     return 1;
 }
 

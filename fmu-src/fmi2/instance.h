@@ -82,6 +82,9 @@ struct Instance {
 
     const ModelOps *ops;
     void *model;
+
+    struct FmuState *states; /* the live FMU states this instance handed out (fmu_state.c) */
+    const char *check_fn;    /* the call instance_require names, NULL = fmi2ExitInitializationMode */
 };
 
 /* values[] accessor by variable name: V(inst, pipe_length) */

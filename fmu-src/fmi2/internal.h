@@ -29,6 +29,11 @@
 #define MASK_fmi2CancelStep 0u /* StepInProgress only */
 #define MASK_STATUS (STATE_STEP_COMPLETE | STATE_STEP_FAILED | STATE_TERMINATED)
 
+/* The FMU's clock stays within +-MAX_TIME s (31.7 years): there a double still
+ * resolves 0.12 us, finer than any model's time step (wave_sample_time >= 1 us).
+ * Beyond it grid times t0 + k dt stop advancing and the models would loop. */
+#define MAX_TIME 1e9
+
 #define ALL_CATEGORIES ((unsigned int)LOG_CALLS * 2u - 1u)
 /* fmi2Instantiate(loggingOn = fmi2True) enables these: logCalls (a message per
  * call, so per step) only when asked for by fmi2SetDebugLogging */
@@ -52,6 +57,11 @@ int check_range(Instance *inst, const VariableInfo *v, double x, const char *fn)
  * logs and returns 1 on failure. */
 int build_model(Instance *inst, const char *fn);
 void free_model(Instance *inst);
+
+/* ---- fmu_state.c ------------------------------------------------------------------ */
+
+/* fmi2FreeInstance: free the FMU states of this instance the importer still holds */
+void free_states(Instance *inst);
 
 /* ---- start_values.c --------------------------------------------------------------- */
 

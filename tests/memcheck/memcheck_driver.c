@@ -437,9 +437,24 @@ static void error_paths(int model)
         run(c, 0.0, 0.05, 1e-3, NULL);
         fmi.GetFMUstate(c, &state);
         bytes = serialize(c, state, &size);
-        CHECK(fmi.DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size / 2, &bad) == fmi2OK, "truncated header");
-        CHECK(fmi.SetFMUstate(c, bad) == fmi2Error, "truncated state accepted");
-        fmi.FreeFMUstate(c, &bad);
+        CHECK(fmi.DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size / 2, &bad) == fmi2Error,
+              "truncated state accepted");
+        CHECK(fmi.SetFMUstate(c, bad) == fmi2Error, "SetFMUstate(NULL) accepted");
+        bytes[size - 20] ^= 4; /* one bit in the model's part: the checksum refuses it */
+        CHECK(fmi.DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, &bad) == fmi2Error, "flipped bit accepted");
+        bytes[size - 20] ^= 4;
+        /* *FMUstate on entry is never read: a garbage value, then a live state still held */
+        bad = (fmi2FMUstate)(size_t)0xdeadbeef0;
+        CHECK(fmi.DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, &bad) == fmi2OK && bad != state,
+              "DeSerializeFMUstate into a garbage pointer");
+        CHECK(fmi.FreeFMUstate(c, &bad) == fmi2OK, "FreeFMUstate of a deserialized state");
+        bad = state;
+        CHECK(fmi.DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, &bad) == fmi2OK && bad != state,
+              "DeSerializeFMUstate into a held state");
+        CHECK(fmi.SetFMUstate(c, state) == fmi2OK, "the held state after DeSerializeFMUstate");
+        CHECK(fmi.FreeFMUstate(c, &state) == fmi2OK, "FreeFMUstate of the held state");
+        bad = NULL; /* the deserialized copy stays live: fmi2FreeInstance frees it */
+        CHECK(fmi.GetFMUstate(c, &state) == fmi2OK, "GetFMUstate");
         memset(bytes, 0x5a, 16);
         CHECK(fmi.DeSerializeFMUstate(c, (const fmi2Byte *)bytes, size, &bad) == fmi2Error, "corrupt bytes");
         CHECK(fmi.SetDebugLogging(c, fmi2True, 1, unknown) == fmi2Error, "unknown category");
