@@ -100,6 +100,34 @@ static const char *URIS[] = {NULL,          "file:///tmp/fuzz%20resources", "htt
                              "file:///%zz", "file://localhost/tmp/a%2Fb/"};
 static const char *CATEGORIES[] = {"logStatusError", "logStatusWarning", "logEvents", "logSolver",
                                    "logCalls",       "logEverything",    ""};
+/* Words a hostile importer writes into a state: state-machine words and flags,
+   NaN, inf, the largest double, a denormal, 0.2 and 1.0 as doubles */
+static const uint64_t WORDS[] = {0,
+                                 1,
+                                 2,
+                                 4,
+                                 8,
+                                 16,
+                                 32,
+                                 64,
+                                 127,
+                                 ~(uint64_t)0,
+                                 0x7ff8000000000000ull,
+                                 0x7ff0000000000000ull,
+                                 0x7fefffffffffffffull,
+                                 0x0000000000000005ull,
+                                 0x3fc999999999999aull,
+                                 0x3ff0000000000000ull};
+
+/* The FMU state's FNV-1a checksum (fmu_state.c) over all but the last 8 bytes, written there */
+static void reseal(unsigned char *blob, size_t n)
+{
+    uint64_t h = 14695981039346656037ull;
+    size_t i;
+    for (i = 0; i + 8 < n; i++) h = (h ^ blob[i]) * 1099511628211ull;
+    memcpy(blob + n - 8, &h, sizeof h);
+}
+
 static const double STEPS[] = {1e-3, 1e-3, 1e-3, 0.05, 2e-2, 1e-6, 1e-16, 3e-16, 0.0, -1e-3, NAN, 1e-9, 0.0137};
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -210,6 +238,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             size_t n = blob_size;
             if (!blob || !n) break;
             if (f & 1) blob[(byte(&b) * 257u + byte(&b)) % n] ^= (unsigned char)(1u << (f >> 5));
+            if ((f & 4) && n >= 16) {
+                /* one 8-byte word (a state word, flag, time, parameter, model value) set to a
+                   hostile value; with f & 8 the checksum is recomputed, so the edit reaches
+                   the checks behind it */
+                size_t word = (byte(&b) * 257u + byte(&b)) % (n / 8 - 1);
+                uint64_t v = WORDS[byte(&b) % (sizeof WORDS / sizeof WORDS[0])];
+                memcpy(blob + 8 * word, &v, sizeof v);
+                if (f & 8) reseal(blob, n);
+            }
             if (f & 2) n = n * byte(&b) / 256;
             fmi2DeSerializeFMUstate(x, (const fmi2Byte *)blob, n, &s[w]);
             break;
@@ -261,19 +298,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
     }
     for (i = 0; i < SLOTS; i++) {
-        /* a state belongs to the instance that made it: free it there (or leak) */
-        if (s[i]) {
-            fmi2Component owner = c[0] ? c[0] : c[1];
-            if (owner) fmi2FreeFMUstate(owner, &s[i]);
-            else {
-                /* no instance left: the state's memory is the importer's problem in FMI 2.0;
-                   free it through a throw-away instance */
-                fmi2Component tmp = fmi2Instantiate("fuzz tmp", fmi2CoSimulation, MODEL_GUID, NULL, &callbacks,
-                                                    fmi2False, fmi2False);
-                fmi2FreeFMUstate(tmp, &s[i]);
-                fmi2FreeInstance(tmp);
-            }
-        }
+        /* a state belongs to the instance that made it: the other one refuses to free it
+           (it never dereferences a pointer it did not hand out), and fmi2FreeInstance
+           frees the states still held */
+        if (s[i] && c[0] && fmi2FreeFMUstate(c[0], &s[i]) != fmi2OK && c[1]) fmi2FreeFMUstate(c[1], &s[i]);
     }
     for (i = 0; i < SLOTS; i++) fmi2FreeInstance(c[i]);
     free(blob);
