@@ -132,6 +132,25 @@ def test_parameter_or_input_out_of_range_inside_a_state_is_refused(name, value, 
         assert b.get("bit_speed") == b.get("bit_speed")
 
 
+def test_state_saved_in_initialization_mode_keeps_unchecked_parameters_until_exit():
+    """In InitializationMode parameters are checked at fmi2ExitInitializationMode, not
+    when set: a state saved there (with the model built for an output read) is
+    genuine; it is restored without its model and the exit refuses the parameter."""
+    with Drillstring(name="a", initialize=False) as a, Drillstring(name="b", initialize=False) as b:
+        a.fmu.enterInitializationMode()
+        a.get("bit_speed")  # builds the model
+        a.set(wave_sample_time=1.0)  # out of range: refused at exit only
+        state = a.fmu.getFMUstate()
+        blob = bytes(a.fmu.serializeFMUstate(state))
+        a.fmu.freeFMUstate(state)
+        assert struct.unpack_from("<q", blob, has_model_offset(blob))[0] == 1
+        restored = b.fmu.deSerializeFMUstate(blob)
+        b.fmu.setFMUstate(restored)
+        b.fmu.freeFMUstate(restored)
+        assert expect_error(b.fmu.exitInitializationMode)
+        assert any("fmi2ExitInitializationMode: wave_sample_time = 1 s is above its maximum" in m for m in b.errors())
+
+
 def test_random_single_bit_flips_are_refused():
     rng = random.Random(13)
     with Drillstring() as a:

@@ -136,6 +136,11 @@ static int write_state(Instance *inst, Writer *w)
     return w->failed;
 }
 
+/* A state in InitializationMode is restored without its model: parameters set
+ * there are checked at fmi2ExitInitializationMode (which, like fmi2GetReal of an
+ * output, builds the model again from them), so they may be out of range yet. */
+static int restores_model(const Saved *s) { return s->has_model && s->state != STATE_INITIALIZATION; }
+
 static int bad_time(double t) { return !isfinite(t) || fabs(t) > MAX_TIME; }
 
 /* Read and check everything before the model's part.  Refuses (logged, 1) bytes
@@ -229,7 +234,7 @@ static int read_saved(Instance *inst, const char *fn, const unsigned char *data,
         return 1;
     }
     /* parameters pass their range checks at fmi2ExitInitializationMode (so in a
-     * state with a model), inputs whenever they are set */
+     * state with a model after it), inputs whenever they are set */
     for (i = 0; i < VARIABLE_COUNT; i++) {
         const VariableInfo *v = &VARIABLES[i];
         double x = s->values[v->vr];
@@ -238,7 +243,7 @@ static int read_saved(Instance *inst, const char *fn, const unsigned char *data,
             instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state holds %s = %g, not a finite number", fn,
                          v->name, x);
             bad = 1;
-        } else if (v->causality == CAUSALITY_INPUT || s->has_model) {
+        } else if (v->causality == CAUSALITY_INPUT || restores_model(s)) {
             bad |= check_range(inst, v, x, fn);
         }
     }
@@ -339,7 +344,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
             }
         }
     }
-    if (saved.has_model) {
+    if (restores_model(&saved)) {
         double keep[VR_MAX], keep_time = inst->time;
         if (check_saved_model(inst, fn, &saved, &ops)) return fmi2Error;
         memcpy(keep, inst->values, sizeof keep);
@@ -357,7 +362,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
             return fmi2Error;
         }
         inst->check_fn = NULL;
-    } else if (saved.r.pos != saved.r.size) {
+    } else if (!saved.has_model && saved.r.pos != saved.r.size) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "fmi2SetFMUstate: the state is truncated or corrupt");
         return fmi2Error;
     }
@@ -434,7 +439,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
         return fmi2Error;
     }
     if (read_saved(inst, fn, (const unsigned char *)bytes, size, &saved)) return fmi2Error;
-    if (saved.has_model) {
+    if (restores_model(&saved)) {
         const ModelOps *ops;
         if (check_saved_model(inst, fn, &saved, &ops)) return fmi2Error;
     }
