@@ -17,7 +17,6 @@ int integrator_init(Integrator *I, Instance *inst, const char *name, const Solve
     I->hooks = *hooks;
     I->model = model;
     I->n = config->n;
-    I->nroots = config->nroots;
     I->dense_match = dense_match;
     I->y_solver = (double *)malloc(size);
     I->y_step = (double *)malloc(size);

@@ -35,7 +35,7 @@ typedef struct {
     Solver *solver;
     IntegratorHooks hooks;
     void *model;
-    int n, nroots;
+    int n;
     double *y_solver; /* where the solver stands */
     double *y_step;   /* the last step's end */
     /* a root beyond the communication point, handled when the clock reaches it */

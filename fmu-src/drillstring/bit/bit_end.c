@@ -60,7 +60,8 @@ double bit_end_static_torque(const BitEnd *b, const BitLoad *L)
     return b->friction_law->static_torque(&b->friction, L->wob);
 }
 
-double bit_end_slip_torque(const BitEnd *b, const BitLoad *L, double speed)
+/* the torque opposing a bit sliding at speed >= 0 */
+static double slip_torque(const BitEnd *b, const BitLoad *L, double speed)
 {
     if (b->law->holds_torque) return b->law->torque(&b->rock, b->contact, L);
     return b->friction_law->slip_torque(&b->friction, L->wob, speed);
@@ -70,7 +71,7 @@ double bit_end_torque(BitEnd *b, double t, const double *y, const BitLoad *L)
 {
     switch (b->mode) {
     case MODE_STICK: return applied(b, t, y);
-    case MODE_SLIP: return b->dir * bit_end_slip_torque(b, L, fabs(L->w));
+    case MODE_SLIP: return b->dir * slip_torque(b, L, fabs(L->w));
     case MODE_FREE: break;
     }
     return b->friction_law->smooth_torque(&b->friction, L->wob, L->w, NULL);
@@ -78,11 +79,11 @@ double bit_end_torque(BitEnd *b, double t, const double *y, const BitLoad *L)
 
 double bit_end_steady_torque(const BitEnd *b, const BitLoad *L, double omega)
 {
-    if (b->has_stick) return (omega >= 0 ? 1 : -1) * bit_end_slip_torque(b, L, fabs(omega));
+    if (b->has_stick) return (omega >= 0 ? 1 : -1) * slip_torque(b, L, fabs(omega));
     return b->friction_law->smooth_torque(&b->friction, L->wob, omega, NULL);
 }
 
-void bit_end_roots(BitEnd *b, double t, const double *y, double *g)
+static void roots(BitEnd *b, double t, const double *y, double *g)
 {
     BitLoad L = bit_end_load(b, t, y);
     if (b->has_stick) {
@@ -100,7 +101,7 @@ void bit_end_roots(BitEnd *b, double t, const double *y, double *g)
 
 int bit_end_root_functions(double t, const double *y, double *g, void *bit_end)
 {
-    bit_end_roots((BitEnd *)bit_end, t, y, g);
+    roots((BitEnd *)bit_end, t, y, g);
     return 0;
 }
 

@@ -75,19 +75,17 @@ static inline double bit_end_velocity(const BitEnd *b, const double *y) { return
 
 /* what the law sees at (t, y) in the present modes, WOB included */
 BitLoad bit_end_load(BitEnd *b, double t, const double *y);
-/* the largest torque the bit holds at rest, and the one opposing a bit sliding at speed >= 0 */
+/* the largest torque the bit holds at rest */
 double bit_end_static_torque(const BitEnd *b, const BitLoad *L);
-double bit_end_slip_torque(const BitEnd *b, const BitLoad *L, double speed);
 /* torque on bit in the present mode (stuck: what is applied) */
 double bit_end_torque(BitEnd *b, double t, const double *y, const BitLoad *L);
 /* steady sliding at omega (signed), for a model's steady start */
 double bit_end_steady_torque(const BitEnd *b, const BitLoad *L, double omega);
 
-/* root functions: Karnopp (slipping: the bit entering the band from either side;
- * stuck: the applied torque reaching the static friction either way), then the
- * law's contact changes; their directions in the present modes */
-void bit_end_roots(BitEnd *b, double t, const double *y, double *g);
-/* the same as a SolverConfig.roots with roots_user = the bit end */
+/* The root functions as a SolverConfig.roots with roots_user = the bit end:
+ * Karnopp (slipping: the bit entering the band from either side; stuck: the
+ * applied torque reaching the static friction either way), then the law's contact
+ * changes */
 int bit_end_root_functions(double t, const double *y, double *g, void *bit_end);
 /* the root directions of the present modes, set on the loop's solver (no roots: nothing) */
 int bit_end_set_root_directions(const BitEnd *b, Integrator *loop);
