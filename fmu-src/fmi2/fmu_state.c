@@ -43,7 +43,7 @@ typedef struct FmuState FmuState;
 /* What a state's bytes hold before the model's part */
 typedef struct {
     char model[32];
-    long state, inputs_changed, has_model;
+    int64_t state, inputs_changed, has_model;
     double time, start_time, tolerance;
     double values[VR_MAX];
     /* String variables: their text in the state's bytes (not NUL-terminated) */
@@ -144,7 +144,7 @@ static void put_strings(const Instance *inst, Writer *w)
         const char *text;
         if (VARIABLES[i].type != TYPE_STRING) continue;
         text = instance_string(inst, (unsigned int)VARIABLES[i].vr);
-        put_int(w, (long)strlen(text));
+        put_int(w, (int64_t)strlen(text));
         put_bytes(w, text, strlen(text));
     }
 }
@@ -154,11 +154,11 @@ static void put_strings(const Instance *inst, Writer *w)
 static int get_strings(Instance *inst, const char *fn, Saved *s)
 {
     Reader *r = &s->r;
-    long count = get_int(r), n;
+    int64_t count = get_int(r), n;
     int i;
     if (r->failed || count != string_count()) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state holds %ld String texts, this FMU has %ld", fn,
-                     r->failed ? -1L : count, string_count());
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state holds %lld String texts, this FMU has %lld", fn,
+                     r->failed ? -1LL : (long long)count, (long long)string_count());
         return 1;
     }
     for (i = 0; i < VARIABLE_COUNT; i++) {
@@ -167,9 +167,10 @@ static int get_strings(Instance *inst, const char *fn, Saved *s)
         n = get_int(r);
         if (r->failed || n < 0 || n > MAX_STRING_LENGTH || (size_t)n > r->size - r->pos) {
             instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
-                         "%s: the state holds a text of %s of %ld characters: not within 0 ... %d and the %zu bytes "
+                         "%s: the state holds a text of %s of %lld characters: not within 0 ... %d and the %zu bytes "
                          "left",
-                         fn, v->name, r->failed ? -1L : n, MAX_STRING_LENGTH, r->failed ? (size_t)0 : r->size - r->pos);
+                         fn, v->name, r->failed ? -1LL : (long long)n, MAX_STRING_LENGTH,
+                         r->failed ? (size_t)0 : r->size - r->pos);
             return 1;
         }
         s->text[v->vr] = (const char *)(r->data + r->pos);
@@ -322,24 +323,24 @@ static int read_saved(Instance *inst, const char *fn, const unsigned char *data,
     if (get_strings(inst, fn, s)) return 1;
     if (!(s->state & (STATES_WITHOUT_MODEL | STATES_WITH_MODEL)) || (s->state & (s->state - 1))) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
-                     "%s: the state's state-machine word is %ld, not one a state is saved in (Instantiated = %d, "
+                     "%s: the state's state-machine word is %lld, not one a state is saved in (Instantiated = %d, "
                      "InitializationMode = %d, StepComplete = %d, Terminated = %d, Error = %d)",
-                     fn, s->state, STATE_INSTANTIATED, STATE_INITIALIZATION, STATE_STEP_COMPLETE, STATE_TERMINATED,
-                     STATE_ERROR);
+                     fn, (long long)s->state, STATE_INSTANTIATED, STATE_INITIALIZATION, STATE_STEP_COMPLETE,
+                     STATE_TERMINATED, STATE_ERROR);
         return 1;
     }
     if (!((s->has_model == 0 && (s->state & STATES_WITHOUT_MODEL)) ||
           (s->has_model == 1 && (s->state & STATES_WITH_MODEL)))) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR,
-                     "%s: the state's has-model flag is %ld, inconsistent with its state %s (which %s)", fn,
-                     s->has_model, state_name((FmiState)s->state),
+                     "%s: the state's has-model flag is %lld, inconsistent with its state %s (which %s)", fn,
+                     (long long)s->has_model, state_name((FmiState)s->state),
                      s->state & STATES_WITHOUT_MODEL ? (s->state & STATES_WITH_MODEL ? "takes 0 or 1" : "takes 0")
                                                      : "takes 1");
         return 1;
     }
     if (s->inputs_changed != 0 && s->inputs_changed != 1) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state's inputs-changed flag is %ld, not 0 or 1", fn,
-                     s->inputs_changed);
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state's inputs-changed flag is %lld, not 0 or 1", fn,
+                     (long long)s->inputs_changed);
         return 1;
     }
     if (bad_time(s->time) || bad_time(s->start_time) || s->time < s->start_time) {

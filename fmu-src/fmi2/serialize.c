@@ -22,11 +22,11 @@ void put_bytes(Writer *w, const void *p, size_t n)
 
 void put_double(Writer *w, double x) { put_bytes(w, &x, sizeof x); }
 
-void put_int(Writer *w, long x) { put_bytes(w, &x, sizeof x); }
+void put_int(Writer *w, int64_t x) { put_bytes(w, &x, sizeof x); }
 
 void put_doubles(Writer *w, const double *x, size_t n)
 {
-    put_int(w, (long)n);
+    put_int(w, (int64_t)n);
     put_bytes(w, x, n * sizeof(double));
 }
 
@@ -48,9 +48,9 @@ double get_double(Reader *r)
     return x;
 }
 
-long get_int(Reader *r)
+int64_t get_int(Reader *r)
 {
-    long x;
+    int64_t x;
     get_bytes(r, &x, sizeof x);
     return x;
 }

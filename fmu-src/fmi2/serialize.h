@@ -3,6 +3,7 @@
 #define SERIALIZE_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 typedef struct {
     unsigned char *data;
@@ -18,12 +19,13 @@ typedef struct {
 
 void put_bytes(Writer *w, const void *p, size_t n);
 void put_double(Writer *w, double x);
-void put_int(Writer *w, long x);
+/* integers as 8 bytes on every platform (a Windows long has 4) */
+void put_int(Writer *w, int64_t x);
 void put_doubles(Writer *w, const double *x, size_t n);
 
 void get_bytes(Reader *r, void *p, size_t n);
 double get_double(Reader *r);
-long get_int(Reader *r);
+int64_t get_int(Reader *r);
 void get_doubles(Reader *r, double *x, size_t n);
 
 #endif

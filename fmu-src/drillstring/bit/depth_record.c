@@ -50,8 +50,8 @@ double depth_record_advance(DepthRecord *d, double x, double phi) { return x - d
 void depth_record_log_statistics(Instance *inst, const DepthRecord *d, const char *model)
 {
     if (d->late_queries)
-        instance_log(inst, fmi2OK, LOG_SOLVER, "%s: %ld depth-of-cut queries reached past the recorded history", model,
-                     d->late_queries);
+        instance_log(inst, fmi2OK, LOG_SOLVER, "%s: %lld depth-of-cut queries reached past the recorded history", model,
+                     (long long)d->late_queries);
 }
 
 void depth_record_save(const DepthRecord *d, Writer *w)

@@ -12,9 +12,9 @@
 typedef struct {
     DelayBuffer surface;
     double t0, dt;
-    long k;            /* grid index of the next sample */
-    double key_max;    /* the largest bit angle recorded */
-    long late_queries; /* reads past the record (diagnostics) */
+    int64_t k;            /* grid index of the next sample */
+    double key_max;       /* the largest bit angle recorded */
+    int64_t late_queries; /* reads past the record (diagnostics) */
 } DepthRecord;
 
 /* enough history for one revolution back, plus margin for the interpolation */

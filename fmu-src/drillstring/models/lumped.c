@@ -496,7 +496,7 @@ static int lumped_restore(Instance *inst, void *model, Reader *r)
         return 1;
     }
     for (i = 0; i < m->nwall; i++) {
-        long mode = get_int(r), dir = get_int(r);
+        int64_t mode = get_int(r), dir = get_int(r);
         if (mode < WALL_STICK || mode > WALL_SLIDE || dir < -1 || dir > 1) r->failed = 1;
         m->wall[i].mode = (WallMode)mode;
         m->wall[i].dir = (int)dir;

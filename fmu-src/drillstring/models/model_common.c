@@ -16,10 +16,10 @@ void model_state_put_head(Writer *w, long version, double t_comm, const double *
 int model_state_get_head(Instance *inst, Reader *r, const char *model, long version, double *t_comm, double *y,
                          size_t n, HeldInputs *held)
 {
-    long saved = get_int(r);
+    int64_t saved = get_int(r);
     if (saved != version) {
-        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state was saved in state version %ld, not %ld", model,
-                     saved, version);
+        instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: the state was saved in state version %lld, not %ld", model,
+                     (long long)saved, version);
         return 1;
     }
     *t_comm = get_double(r);

@@ -112,7 +112,7 @@ void delay_save(const DelayBuffer *b, Writer *out)
 {
     size_t n = b->end - b->begin;
     put_double(out, b->span);
-    put_int(out, (long)n);
+    put_int(out, (int64_t)n);
     put_bytes(out, b->t + b->begin, n * sizeof(double));
     put_bytes(out, b->key + b->begin, n * sizeof(double));
     put_bytes(out, b->value + b->begin, n * sizeof(double));
@@ -120,7 +120,7 @@ void delay_save(const DelayBuffer *b, Writer *out)
 
 int delay_restore(DelayBuffer *b, Reader *in)
 {
-    long n;
+    int64_t n;
     double span = get_double(in);
     n = get_int(in);
     if (in->failed || n < 0 || (size_t)n > (in->size - in->pos) / (3 * sizeof(double))) {

@@ -88,19 +88,24 @@ void wall_nodes_free(WallNodes *nodes)
     memset(nodes, 0, sizeof *nodes);
 }
 
-/* floor(p) for a p the long holds (as (long)floor(p)), without libm's call: the
- * ring lookups are on every right-hand side */
-static inline long floor_to_long(double p)
+/* Grid indices are 64-bit on every platform (a Windows long has 32 bits: a
+ * 4 ms grid would overflow it after 99 days).  Times whose index is beyond
+ * +-1e15 read and advance nothing. */
+static inline int index_in_range(double p) { return p > -1e15 && p < 1e15; }
+
+/* floor(p) for a p in range, without libm's call: the ring lookups are on every
+ * right-hand side */
+static inline int64_t floor_to_index(double p)
 {
-    long k = (long)p; /* towards zero */
+    int64_t k = (int64_t)p; /* towards zero */
     return (double)k > p ? k - 1 : k;
 }
 
 /* two's complement: k & (depth - 1) is k modulo depth for negative k too */
-static size_t slot(const WallNodes *nodes, long k) { return (size_t)(k & (long)(nodes->depth - 1)); }
+static size_t slot(const WallNodes *nodes, int64_t k) { return (size_t)(k & (int64_t)(nodes->depth - 1)); }
 
 /* the rings hold one grid time's nodes side by side: slot-major */
-static size_t at(const WallNodes *nodes, int j, long k) { return slot(nodes, k) * (size_t)nodes->n + (size_t)j; }
+static size_t at(const WallNodes *nodes, int j, int64_t k) { return slot(nodes, k) * (size_t)nodes->n + (size_t)j; }
 
 /* the steady friction on node j moving at speed with the other direction at other */
 static double steady_friction(const WallNodes *nodes, int j, double speed, double other)
@@ -122,7 +127,7 @@ static double steady_friction(const WallNodes *nodes, int j, double speed, doubl
 double wall_nodes_steady(WallNodes *nodes, double speed, double T_bit, double other, double *twist)
 {
     int j, n = nodes->n;
-    long i;
+    int64_t i;
     double T = T_bit;
     *twist = nodes->segment[n].delay / nodes->segment[n].Z * T;
     for (j = n - 1; j >= 0; j--) {
@@ -149,9 +154,9 @@ double wall_nodes_steady(WallNodes *nodes, double speed, double T_bit, double ot
 static double ring_at(const WallNodes *nodes, const double *ring, int j, double s)
 {
     double p = (s - nodes->t0) / nodes->h, f;
-    long k0;
-    if (!(p > -1e15 && p < 1e15)) return NAN; /* a non-finite time reads nothing */
-    k0 = floor_to_long(p);
+    int64_t k0;
+    if (!index_in_range(p)) return NAN; /* a non-finite time reads nothing */
+    k0 = floor_to_index(p);
     f = p - k0;
     if (k0 + (f > 0) >= nodes->k_next) return NAN;
     if (f == 0) return ring[at(nodes, j, k0)];
@@ -160,14 +165,14 @@ static double ring_at(const WallNodes *nodes, const double *ring, int j, double 
 
 /* what node j's ring holds at k - lag (and linearly towards k - lag - 1) */
 /* node j's value at k - lag (and linearly towards k - lag - 1) */
-static inline double read_ring(const WallNodes *nodes, const double *ring, int j, const WallSegment *s, long k)
+static inline double read_ring(const WallNodes *nodes, const double *ring, int j, const WallSegment *s, int64_t k)
 {
     if (s->exact) return ring[at(nodes, j, k - s->lag)];
     return (1 - s->frac) * ring[at(nodes, j, k - s->lag)] + s->frac * ring[at(nodes, j, k - s->lag - 1)];
 }
 
 /* the latest computed grid index at or before t */
-static long latest(const WallNodes *nodes, double t);
+static int64_t latest(const WallNodes *nodes, double t);
 
 /* Node j's law at time s: its speed and its friction *F, from the twist (or push)
  * S the arriving waves would apply at rest.  The other direction's speed comes from
@@ -191,7 +196,7 @@ static double node_law(const WallNodes *nodes, int j, double S, double Zsum, dou
 }
 
 /* node j at grid index k, from the waves arriving at it (the general case) */
-static double node_step(WallNodes *nodes, int j, long k, double a_top, double b_bit, size_t now, size_t before)
+static double node_step(WallNodes *nodes, int j, int64_t k, double a_top, double b_bit, size_t now, size_t before)
 {
     const WallSegment *up = nodes->segment + j, *down = up + 1;
     int n = nodes->n;
@@ -243,7 +248,7 @@ static NOT_INLINED double turning_nodes(const WallNodes *nodes, size_t now, size
     return power;
 }
 
-static void compute_step(WallNodes *nodes, WaveHistory *A, WaveHistory *B, long k)
+static void compute_step(WallNodes *nodes, WaveHistory *A, WaveHistory *B, int64_t k)
 {
     int j, n = nodes->n, lo = nodes->plain_first, hi = nodes->plain_end;
     const WallSegment *seg = nodes->segment;
@@ -263,14 +268,14 @@ static void compute_step(WallNodes *nodes, WaveHistory *A, WaveHistory *B, long 
 
 /* floor((t - t0) / h + 1e-9); *valid = 0 (and -1) for a non-finite or absurd time,
  * which advances nothing (the step fails on its outputs) */
-static long grid_index_of(const WallNodes *nodes, double t, int *valid)
+static int64_t grid_index_of(const WallNodes *nodes, double t, int *valid)
 {
     double x = floor((t - nodes->t0) / nodes->h + 1e-9);
-    *valid = x > -1e15 && x < 1e15;
-    return *valid ? (long)x : -1;
+    *valid = index_in_range(x);
+    return *valid ? (int64_t)x : -1;
 }
 
-static long grid_index(const WallNodes *nodes, double t)
+static int64_t grid_index(const WallNodes *nodes, double t)
 {
     int valid;
     return grid_index_of(nodes, t, &valid);
@@ -279,7 +284,7 @@ static long grid_index(const WallNodes *nodes, double t)
 static int advance_to(WallNodes *nodes, WaveHistory *A, WaveHistory *B, double t)
 {
     int valid, n = nodes->n;
-    long target = grid_index_of(nodes, t, &valid);
+    int64_t target = grid_index_of(nodes, t, &valid);
     while (nodes->k_next <= target) {
         double s = nodes->t0 + nodes->k_next * nodes->h, margin = 2 * nodes->dt_ends - 1e-9 * nodes->h;
         if (wave_last_time(A) < s - nodes->segment[0].delay + margin ||
@@ -325,16 +330,16 @@ double wall_nodes_bit_known_until(const WallNodes *nodes, const WaveHistory *A)
 
 void wall_nodes_truncate_after(WallNodes *nodes, double t)
 {
-    long keep = grid_index(nodes, t) + 1;
+    int64_t keep = grid_index(nodes, t) + 1;
     if (nodes->k_next > keep) {
         nodes->k_next = keep;
         nodes->t_ready = -HUGE_VAL;
     }
 }
 
-static long latest(const WallNodes *nodes, double t)
+static int64_t latest(const WallNodes *nodes, double t)
 {
-    long k = grid_index(nodes, t);
+    int64_t k = grid_index(nodes, t);
     return k < nodes->k_next ? k : nodes->k_next - 1;
 }
 
@@ -394,7 +399,7 @@ double wall_nodes_speed(const WallNodes *nodes, int j, double t) { return nodes-
 
 double wall_nodes_axial_drag(const WallNodes *nodes, double t)
 {
-    long k = latest(nodes, t);
+    int64_t k = latest(nodes, t);
     double sum = 0;
     int j;
     if (nodes->v == 0 || nodes->coupled) return 0.0; /* coupled: the axial line carries the drag */

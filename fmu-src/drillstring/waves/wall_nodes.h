@@ -22,6 +22,8 @@
 #ifndef WALL_NODES_H
 #define WALL_NODES_H
 
+#include <stdint.h>
+
 #include "drillstring/waves/wave_history.h"
 #include "fmi2/serialize.h"
 
@@ -45,7 +47,7 @@ typedef struct WallNodes {
     const struct WallNodes *coupled;
     double h, t0;               /* node grid: a pipe half element's delay */
     double dt_ends;             /* the grid of A and B (at most h / 8) */
-    long k_next;                /* next grid index to compute */
+    int64_t k_next;             /* next grid index to compute */
     double t_ready;             /* advancing to any t <= t_ready computes nothing (-inf: unknown) */
     int depth;                  /* ring length, a power of two */
     double *a, *b, *w, *F;      /* rings [n * depth]: waves sent down and up, speed, wall torque */

@@ -4,7 +4,7 @@
 
 #include "drillstring/waves/wave_history.h"
 
-static double grid_time(const WaveHistory *w, long k) { return w->t0 + (double)k * w->dt; }
+static double grid_time(const WaveHistory *w, int64_t k) { return w->t0 + (double)k * w->dt; }
 
 static int reserve(WaveHistory *w, size_t extra)
 {
@@ -53,11 +53,11 @@ static int push(WaveHistory *w, double t, double v)
 
 int wave_init(WaveHistory *w, double t_start, double dt, double keep, double v)
 {
-    long k, first;
+    int64_t k, first;
     memset(w, 0, sizeof *w);
-    /* before the cast: a huge keep / dt would not fit a long (undefined behaviour) */
+    /* before the cast: a huge keep / dt would not fit the index (undefined behaviour) */
     if (!(dt > 0) || !(keep >= 0) || !(keep / dt <= WAVE_MAX_SAMPLES)) return 1;
-    first = -(long)ceil(keep / dt) - 4;
+    first = -(int64_t)ceil(keep / dt) - 4;
     w->t0 = t_start;
     w->dt = dt;
     w->keep = keep + 4 * dt;
@@ -107,7 +107,7 @@ void wave_truncate_after(WaveHistory *w, double t)
 {
     while (w->end - w->begin > 1 && w->t[w->end - 1] > t) w->end--;
     if (w->cursor >= w->end) w->cursor = w->end - 1;
-    w->next_k = (long)floor((wave_last_time(w) - w->t0) / w->dt + 1e-6) + 1;
+    w->next_k = (int64_t)floor((wave_last_time(w) - w->t0) / w->dt + 1e-6) + 1;
 }
 
 double wave_at(WaveHistory *w, double s)
@@ -168,14 +168,14 @@ void wave_save(const WaveHistory *w, Writer *out)
     put_double(out, w->dt);
     put_double(out, w->keep);
     put_int(out, w->next_k);
-    put_int(out, (long)n);
+    put_int(out, (int64_t)n);
     put_bytes(out, w->t + w->begin, n * sizeof(double));
     put_bytes(out, w->v + w->begin, n * sizeof(double));
 }
 
 int wave_restore(WaveHistory *w, Reader *in)
 {
-    long n;
+    int64_t n;
     wave_free(w);
     w->t0 = get_double(in);
     w->dt = get_double(in);

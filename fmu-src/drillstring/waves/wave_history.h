@@ -6,6 +6,7 @@
 #define WAVE_HISTORY_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "fmi2/serialize.h"
 
@@ -13,10 +14,10 @@ typedef struct {
     double *t, *v;     /* sample times (non-decreasing) and values */
     size_t begin, end; /* live samples are [begin, end) */
     size_t capacity;
-    size_t cursor; /* where the last query was answered: queries move slowly */
-    double t0, dt; /* grid: t0 + k*dt */
-    long next_k;   /* the next grid index to record */
-    double keep;   /* how far back queries may reach [s] */
+    size_t cursor;  /* where the last query was answered: queries move slowly */
+    double t0, dt;  /* grid: t0 + k*dt */
+    int64_t next_k; /* the next grid index to record (64 bits: a Windows long overflows in days) */
+    double keep;    /* how far back queries may reach [s] */
 } WaveHistory;
 
 /* Longest history: keep / dt samples at most (about 130 MB per million samples for the
