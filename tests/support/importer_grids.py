@@ -13,6 +13,7 @@ and the stick-slip indices.
 
     python tests/support/importer_grids.py CASE [--tolerances 1e-6,1e-8,1e-10] [--stop 60]
     python tests/support/importer_grids.py CASE --ensemble 8 --stop 140 --tolerances 1e-10,1e-8,1e-6
+    python tests/support/importer_grids.py CASE --horizons 5,10 --tolerances 1e-6,1e-8,1e-10
 """
 
 import argparse
@@ -139,6 +140,22 @@ def first_exceeding(deviation, time, level):
     return time[k[0]] if k.size else np.inf
 
 
+def horizon_deviations(case, tolerances, horizons):
+    """{tolerance: {T: (bit speed, WOB)}}: how far each tolerance's run (grid t += h) is
+    from the last tolerance's over its first T seconds, relative to the last's ranges
+    there.  In a chaotic case this is the accuracy that a tolerance still buys."""
+    stop = max(horizons)
+    runs = {tol: run(STUDY_CASES[case], stop, rel_tolerance=tol) for tol in tolerances}
+    ref = runs[tolerances[-1]]
+    table = {}
+    for tol in tolerances[:-1]:
+        table[tol] = {}
+        for T in horizons:
+            w = ref["time"] <= T
+            table[tol][T] = tuple(relative_deviation(runs[tol][k][w], ref[k][w]) for k in ("bit_speed", "wob"))
+    return table
+
+
 ENSEMBLE_TRANSIENT = 20.0
 
 
@@ -181,8 +198,21 @@ def main():
         metavar="N",
         help="instead: statistics of N runs 1e-12 apart in drive speed, per tolerance",
     )
+    p.add_argument(
+        "--horizons",
+        metavar="T,...",
+        help="instead: each tolerance's deviation from the last one's over the first T s",
+    )
     args = p.parse_args()
     tolerances = [float(x) for x in args.tolerances.split(",")]
+    if args.horizons:
+        horizons = [float(x) for x in args.horizons.split(",")]
+        for tol, row in horizon_deviations(args.case, tolerances, horizons).items():
+            for T, (bit, wob) in row.items():
+                print(
+                    f"{args.case} rtol {tol:g} vs {tolerances[-1]:g}, first {T:g} s: bit speed {bit:.2e}, wob {wob:.2e}"
+                )
+        return
     if args.ensemble:
         for tol in tolerances:
             stats = ensemble(args.case, tol, args.ensemble, args.stop)
