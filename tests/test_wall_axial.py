@@ -274,15 +274,17 @@ HORIZONTAL = dict(
 
 def horizontal_tripping_hook_load(mu_d, v):
     """Soft-string hook load tripping the horizontal well without rotation (Coulomb
-    drag against the motion): the horizontal part's drag mu_d w_b H, the arc's ODE
-    dT/ds = w cos(phi) -+ mu_d |T kappa - w sin(phi)| integrated by solve_ivp going up,
-    the vertical part's weight."""
+    drag against the motion): from the bit's load (the BHA's weight less its damper's
+    C v), the horizontal part's drag mu_d w_b H, the arc's ODE dT/ds = w cos(phi) -+
+    mu_d |T kappa - w sin(phi)| integrated by solve_ivp going up, the vertical part's
+    weight.  The damper's force is a tension like any other: the arc's side force
+    carries it."""
     from scipy.integrate import solve_ivp
 
     k, hold, kickoff = HORIZONTAL["build_rate"], HORIZONTAL["hold_inclination"], HORIZONTAL["kickoff_depth"]
     horizontal = HORIZONTAL["pipe_length"] - kickoff - hold / k
     sign = math.copysign(1.0, v)  # pulling out (v < 0): the drag adds to the tension going up
-    t_bit = AXIAL_MASS * G * math.cos(hold)
+    t_bit = AXIAL_MASS * G * math.cos(hold) - DAMPING * v
     t_arc_bottom = t_bit + W_B * horizontal * (math.cos(hold) - sign * mu_d * math.sin(hold))
 
     def dT_dphi(phi, T):  # going up the arc phi falls: dT/dphi = -(dT/ds) / k
@@ -300,7 +302,7 @@ def test_tripping_a_horizontal_section_carries_the_soft_string_drag_along_the_ax
     second within 0.2 % of the drag, every sample within 2 % (the waves of the start-up
     still ring); no NaN and no node driven by its friction."""
     r = trip("", v, stop=6.0, **HORIZONTAL)
-    expected = horizontal_tripping_hook_load(MU * RATIO, v) - DAMPING * v
+    expected = horizontal_tripping_hook_load(MU * RATIO, v)
     drag = abs(horizontal_tripping_hook_load(MU * RATIO, v) - horizontal_tripping_hook_load(0.0, v))
     late = r["time"] > 5.0
     print(f"v {v}: hook load {r['hook_load'][late].mean():.1f} N, expected {expected:.1f} N, drag {drag:.1f} N")
@@ -310,6 +312,70 @@ def test_tripping_a_horizontal_section_carries_the_soft_string_drag_along_the_ax
     assert abs(r["hook_load"][late].mean() - expected) < 2e-3 * drag
     assert np.max(np.abs(r["hook_load"][late] - expected)) < 0.02 * drag
     assert r["wall_power_min"].min() >= 0.0
+
+
+def pull_while_rotating_in_the_j_well(mu, omega, dv, t1, stop, **extra):
+    """wall_torque of the 60 deg J-well rotated steadily off bottom (formation_contact),
+    the hook pulled at dv from t1."""
+    d = Drillstring(
+        string_model="dlpm",
+        bit_rock_law="formation_contact",
+        formation_stiffness=1.0,
+        initial_state="steady",
+        drive_speed=omega,
+        hook_speed=0.0,
+        wob_setpoint=0.0,
+        wall_friction=mu,
+        wall_friction_ratio=RATIO,
+        axial_mass=AXIAL_MASS,
+        axial_damping=DAMPING,
+        **dict(HORIZONTAL, hold_inclination=math.radians(60)),
+        **extra,
+    )
+    try:
+        return d.run(stop, h=H, outputs=["wall_torque"], inputs=lambda t: {"hook_speed": -dv if t >= t1 else 0.0})
+    finally:
+        d.free()
+
+
+def test_a_tension_wave_moves_the_side_forces_of_the_build_only_when_it_gets_there():
+    """The 60 deg J-well rotated steadily at 40 rad/s off bottom (wall friction 0.02), the
+    hook pulled at 0.01 m/s from t1: a tension step Z dv runs down at c = sqrt(E / rho).
+    Johancsik's side force in the build, N = |T kappa - w sin(inc)| with the tension
+    ahead of the weight, grows by kappa Z dv where the front has passed, so the wall
+    torque (the string slides at the dynamic level) stays as it is until the front
+    reaches the kickoff, grows linearly as it crosses the build, and holds at
+    mu_d r_o kappa Z dv L_build along the straight hold until the front reaches the bit.
+    Measured: the plateau converges to it at first order in wall_segments (-2.3 % at
+    200, -1.2 % at 400; the front's drag and the torque's share of the sliding are a few
+    tenths of that), the ramp's midpoint within 5 %.  A side force set from the hook
+    speed at t1 would move at once."""
+    mu, omega, dv, t1 = 0.02, 40.0, 0.01, 0.5
+    kappa, kickoff, length = HORIZONTAL["build_rate"], HORIZONTAL["kickoff_depth"], HORIZONTAL["pipe_length"]
+    build = math.radians(60) / kappa
+    c = math.sqrt(E_STEEL / STEEL)
+    expected = mu * RATIO * R_O * kappa * DAMPING * dv * build
+    t_kickoff, t_end = t1 + kickoff / c, t1 + (kickoff + build) / c
+    deficit = {}
+    for segments in (200, 400):
+        r = pull_while_rotating_in_the_j_well(mu, omega, dv, t1, t1 + 0.4, wall_segments=segments)
+        t, torque = r["time"], r["wall_torque"]
+        assert np.all(np.isfinite(torque))
+        change = torque - torque[np.searchsorted(t, t1)]
+        before = (t >= t1) & (t < t_kickoff - 2 * H)
+        plateau = (t > t_end + 0.01) & (t < t1 + length / c)
+        halfway = np.interp(0.5 * (t_kickoff + t_end), t, change)
+        deficit[segments] = change[plateau].mean() / expected - 1
+        print(
+            f"wall_segments {segments}: wall torque {torque[0]:.1f} N.m; change before the front reaches the "
+            f"kickoff {np.abs(change[before]).max():.2e} N.m, plateau {change[plateau].mean():.4f} N.m "
+            f"({deficit[segments]:+.2%} of the closed form {expected:.4f}; spread {np.ptp(change[plateau]):.1e}), "
+            f"halfway {halfway:.4f}"
+        )
+        assert np.abs(change[before]).max() < 1e-3 * expected
+        assert np.ptp(change[plateau]) < 0.01 * expected
+        assert abs(halfway - 0.5 * expected) < 0.05 * expected
+    assert abs(deficit[200]) < 0.03 and abs(deficit[400]) < 0.6 * abs(deficit[200])
 
 
 def test_formation_contact_starts_rotating_from_rest_and_drills_on_bottom_in_the_j_well():

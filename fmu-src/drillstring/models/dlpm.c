@@ -263,15 +263,24 @@ static void set_wall_levels(Dlpm *m)
     for (j = 0; j < nodes->n; j++) {
         nodes->Fs[j] = well_static_torque(&m->well, j);
         nodes->r[j] = m->well.profile.radius[j];
-        if (ax) ax->Fs[j] = nodes->Fs[j], ax->r[j] = nodes->r[j];
+        if (ax) {
+            ax->Fs[j] = nodes->Fs[j], ax->r[j] = nodes->r[j];
+            ax->side_a[j] = m->well.profile.side_a[j];
+            ax->side_p[j] = m->well.profile.side_p[j], ax->side_q[j] = m->well.profile.side_q[j];
+        }
     }
-    nodes->v = m->well.drag.v;
+    if (ax) ax->dynamic_side = 1;
 }
 
+/* The side forces of the static string.  An axial line carries the drag and the
+ * waves as its departure from the static tension, and its nodes move their side
+ * forces with it: their profile is the one without drag. */
 static void update_wall(Dlpm *m, const Instance *inst)
 {
-    well_update(&m->well, V(inst, wob_setpoint), V(inst, hook_speed), V(inst, drive_speed));
+    double v = V(inst, hook_speed);
+    well_update(&m->well, V(inst, wob_setpoint), m->ax.nodes ? 0.0 : v, V(inst, drive_speed));
     set_wall_levels(m);
+    m->tor.nodes->v = v; /* the string's axial speed, saved with the nodes */
 }
 
 static void take_inputs(Dlpm *m, const Instance *inst)

@@ -36,7 +36,12 @@ int wall_nodes_init(WallNodes *nodes, const WallLineGeometry *g, int n_pipe, int
     nodes->r = (double *)calloc((size_t)n, sizeof(double));
     nodes->top = (double *)calloc((size_t)n, sizeof(double));
     nodes->bottom = (double *)calloc((size_t)n, sizeof(double));
-    if (!nodes->segment || !nodes->Fs || !nodes->r || !nodes->top || !nodes->bottom) return 1;
+    nodes->side_a = (double *)calloc((size_t)n, sizeof(double));
+    nodes->side_p = (double *)calloc((size_t)n, sizeof(double));
+    nodes->side_q = (double *)calloc((size_t)n, sizeof(double));
+    if (!nodes->segment || !nodes->Fs || !nodes->r || !nodes->top || !nodes->bottom || !nodes->side_a ||
+        !nodes->side_p || !nodes->side_q)
+        return 1;
     /* one segment per element; node j at the boundary of elements j and j + 1 holds
      * the string from the middle of element j to the middle of element j + 1, the
      * first and the last node also the half elements at the ends */
@@ -80,6 +85,9 @@ void wall_nodes_free(WallNodes *nodes)
     free(nodes->r);
     free(nodes->top);
     free(nodes->bottom);
+    free(nodes->side_a);
+    free(nodes->side_p);
+    free(nodes->side_q);
     free(nodes->a);
     free(nodes->b);
     free(nodes->w);
@@ -174,23 +182,49 @@ static inline double read_ring(const WallNodes *nodes, const double *ring, int j
 /* the latest computed grid index at or before t */
 static int64_t latest(const WallNodes *nodes, double t);
 
-/* Node j's law at time s: its speed and its friction *F, from the twist (or push)
- * S the arriving waves would apply at rest.  The other direction's speed comes from
- * the coupled line's latest computed node speed at or before s (an explicit
- * coupling: both lines are advanced together, so it lags by about a grid step), or
- * the held axial speed v. */
-static double node_law(const WallNodes *nodes, int j, double S, double Zsum, double s, double *F)
+/* An axial line's tension at node j and grid index k [N]: the mean of its two
+ * segments' ends, where a speed wave going down compresses by Z (a - b). */
+static double line_tension(const WallNodes *ax, int j, int64_t k)
+{
+    size_t i = at(ax, j, k);
+    double w = ax->w[i];
+    const WallSegment *up = ax->segment + j, *down = up + 1;
+    return -0.5 * (up->Z * (w - 2 * ax->b[i]) + down->Z * (2 * ax->a[i] - w));
+}
+
+/* Node j's static level at grid index k (time s): Fs, or with an axial line whose
+ * tension moves the side forces, Fs scaled by the side force at that line's tension
+ * one step before (its own line) or at its latest grid time (the torsional line):
+ * explicit, like the speeds' coupling. */
+static double static_level(const WallNodes *nodes, int j, int64_t k, double s)
+{
+    const WallNodes *ax = nodes->axial ? nodes : nodes->coupled;
+    double dT, a, x;
+    if (!ax || !ax->dynamic_side) return nodes->Fs[j];
+    dT = line_tension(ax, j, ax == nodes ? k - 1 : latest(ax, s));
+    a = ax->side_a[j];
+    x = a * a + dT * (2 * ax->side_p[j] + dT * ax->side_q[j]);
+    return nodes->Fs[j] * fmin(sqrt(fmax(x, 0.0)) + 1 - a, 1e6); /* fmax: a rounding below 0, or NaN */
+}
+
+/* Node j's law at grid index k: its speed and its friction *F, from the twist (or
+ * push) S the arriving waves would apply at rest.  The other direction's speed comes
+ * from the coupled line's latest computed node speed at or before the grid time (an
+ * explicit coupling: both lines are advanced together, so it lags by about a grid
+ * step), or the held axial speed v. */
+static double node_law(const WallNodes *nodes, int j, double S, double Zsum, int64_t k, double *F)
 {
     const WallNodes *c = nodes->coupled;
+    double s = nodes->t0 + k * nodes->h, Fs = static_level(nodes, j, k, s);
     double other = c ? c->w[at(c, j, latest(c, s))] : nodes->v, r = nodes->r[j], x;
     int stuck;
     if (!nodes->axial) {
-        if (other == 0) return wall_node_speed_turning(S, Zsum, nodes->Fs[j], nodes->ratio, nodes->band, F);
-        return wall_node_speed(S, Zsum, nodes->Fs[j], nodes->ratio, nodes->band, other, r, F, &stuck);
+        if (other == 0) return wall_node_speed_turning(S, Zsum, Fs, nodes->ratio, nodes->band, F);
+        return wall_node_speed(S, Zsum, Fs, nodes->ratio, nodes->band, other, r, F, &stuck);
     }
     /* axial: the torsional law in its own units, speed v / r and force F r, so that
      * the levels, the band and the share of (r omega, v) are the torsional node's */
-    x = wall_node_speed(r * S, r * r * Zsum, nodes->Fs[j], nodes->ratio, nodes->band, other, 1.0, F, &stuck);
+    x = wall_node_speed(r * S, r * r * Zsum, Fs, nodes->ratio, nodes->band, other, 1.0, F, &stuck);
     *F /= r;
     return r * x;
 }
@@ -212,7 +246,7 @@ static double node_step(WallNodes *nodes, int j, int64_t k, double a_top, double
     else
         b_in = read_ring(nodes, nodes->b, j + 1, down, k);
     S = 2 * up->Z * a_in + 2 * down->Z * b_in;
-    w = node_law(nodes, j, S, up->Z + down->Z, nodes->t0 + k * nodes->h, &F);
+    w = node_law(nodes, j, S, up->Z + down->Z, k, &F);
     nodes->a[now + (size_t)j] = w - b_in;
     nodes->b[now + (size_t)j] = w - a_in;
     nodes->w[now + (size_t)j] = w;

@@ -28,7 +28,12 @@ int soft_string_init(SoftString *s, const double *top, int n)
     s->weight_axial = (double *)calloc((size_t)n, sizeof(double));
     s->radius = (double *)calloc((size_t)n, sizeof(double));
     s->tension_top = (double *)calloc((size_t)n, sizeof(double));
-    if (!s->top || !s->normal_force || !s->normal_moment || !s->weight_axial || !s->radius || !s->tension_top) return 1;
+    s->side_a = (double *)calloc((size_t)n, sizeof(double));
+    s->side_p = (double *)calloc((size_t)n, sizeof(double));
+    s->side_q = (double *)calloc((size_t)n, sizeof(double));
+    if (!s->top || !s->normal_force || !s->normal_moment || !s->weight_axial || !s->radius || !s->tension_top ||
+        !s->side_a || !s->side_p || !s->side_q)
+        return 1;
     memcpy(s->top, top, sizeof(double) * (size_t)(n + 1));
     return 0;
 }
@@ -41,6 +46,9 @@ void soft_string_free(SoftString *s)
     free(s->weight_axial);
     free(s->radius);
     free(s->tension_top);
+    free(s->side_a);
+    free(s->side_p);
+    free(s->side_q);
     free(s->sub_end);
     free(s->turn);
     free(s->build);
@@ -139,9 +147,12 @@ void soft_string_compute(SoftString *s, const StringGeometry *g, const DragCase 
     int e, i = 0;
     s->bit_tension = T;
     for (e = s->n - 1; e >= 0; e--) {
-        double N_sum = 0, M_sum = 0, W_sum = 0, r_mid = s->radius[e];
+        double N_sum = 0, M_sum = 0, W_sum = 0, r_mid = s->radius[e], Vx = 0, Vy = 0, Ux = 0, Uy = 0, NN;
         for (; i < s->sub_end[e]; i++) {
             double N = sqrt(pow(T * s->turn[i], 2) + pow(T * s->build[i] + s->weight[i], 2));
+            /* the side force's vector and its change per newton of tension */
+            Vx += T * s->turn[i], Vy += T * s->build[i] + s->weight[i];
+            Ux += s->turn[i], Uy += s->build[i];
             double vs = sqrt(pow(s->radius_sub[i] * c->omega, 2) + c->v * c->v);
             T += s->axial[i] - (vs > 0 ? c->mu * N * c->v / vs : 0.0);
             N_sum += N;
@@ -154,6 +165,11 @@ void soft_string_compute(SoftString *s, const StringGeometry *g, const DragCase 
         s->radius[e] = N_sum > 0 ? M_sum / N_sum : r_mid;
         s->weight_axial[e] = W_sum;
         s->tension_top[e] = T;
+        /* no side force (a straight vertical element): none from a tension either */
+        NN = N_sum * N_sum;
+        s->side_a[e] = NN > 0 ? sqrt(Vx * Vx + Vy * Vy) / N_sum : 1.0;
+        s->side_p[e] = NN > 0 ? (Vx * Ux + Vy * Uy) / NN : 0.0;
+        s->side_q[e] = NN > 0 ? (Ux * Ux + Uy * Uy) / NN : 0.0;
     }
     s->hook_load = T;
 }
