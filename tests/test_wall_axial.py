@@ -386,3 +386,162 @@ def test_a_collar_shorter_than_one_pipe_element_is_refused_with_the_numbers(law)
     finally:
         d.free()
     assert np.all(np.isfinite(r["hook_load"]))
+
+
+# The Coulomb cone: a node held (or in its Karnopp band) in both directions carries
+# a friction vector within the static level Fs, each line testing against what the
+# other line's friction, one grid step old, leaves of it: sqrt(Fs^2 - F_other^2).
+CONE_LENGTH = 200.0
+G_SHEAR = 76.923e9  # the table's shear_modulus
+CONE_STATIC_HOOK_LOAD = AXIAL_MASS * G * math.cos(THETA) + W_B * CONE_LENGTH * math.cos(THETA)
+
+
+def start_up_both_ways(survey, top_speed, hook_speed, stop, outputs, **extra):
+    """From rest, the top drive's speed and the hook's (down positive) stepped at t = 0,
+    the bit free (no bit friction, off bottom)."""
+    params = dict(
+        string_model="dlpm",
+        pipe_length=CONE_LENGTH,
+        well_trajectory=survey,
+        bit_rock_law="formation_contact",
+        formation_stiffness=1.0,
+        friction_law="none",
+        initial_state="rest",
+        drive_speed=top_speed,
+        hook_speed=hook_speed,
+        wob_setpoint=0.0,
+        wall_friction=MU,
+        wall_friction_ratio=RATIO,
+        bha_damping=TORSION_DAMPING,
+        axial_mass=AXIAL_MASS,
+        axial_damping=DAMPING,
+    )
+    params.update(extra)
+    d = Drillstring(**params)
+    try:
+        return d.run(stop, h=H, outputs=outputs, inputs=lambda t: {"drive_speed": top_speed, "hook_speed": hook_speed})
+    finally:
+        d.free()
+
+
+def test_a_node_held_both_ways_breaks_free_when_the_vector_of_its_loads_reaches_the_static_level(straight_hole):
+    """200 m of pipe in 20 elements of l = 10 m; the top node holds 1.5 elements, Fs0 =
+    mu_s w_b sin(theta) r_o 1.5 l.  Held, it reflects what the top sends: each round
+    trip of the top element adds 2 Z V to its torque, on average the element's static
+    stiffness times the top's angle, k_t V t with k_t = GJ / l (Z / tau), and k_a v t
+    axially with k_a = EA / l.  Speeds chosen so that each load alone reaches Fs0 at
+    0.15 s: their vector (torque, r_o force) reaches it at t* = Fs0 / |(k_t V, r_o k_a v)|
+    = 0.15 / sqrt(2) s, when each alone is at 71 % of it.  The node breaks free
+    torsionally (stuck_length drops by 15 m) within one round trip 2 tau_t (6.4 ms) of
+    t*, not at the 0.15 s of a test per direction."""
+    ell, t_alone = CONE_LENGTH / 20, 0.15
+    fs0 = MU * W_B * math.sin(THETA) * R_O * 1.5 * ell
+    k_t, k_a = G_SHEAR * J_POLAR / ell, E_STEEL * AREA / ell
+    top_speed, hook_speed = fs0 / (k_t * t_alone), -fs0 / (R_O * k_a * t_alone)  # pulling out: off bottom
+    r = start_up_both_ways(straight_hole, top_speed, hook_speed, 0.25, ["stuck_length"], wall_segments=20)
+    t = r["time"]
+    free = t[r["stuck_length"] < CONE_LENGTH - 1.0]
+    t_joint = fs0 / math.hypot(k_t * top_speed, R_O * k_a * hook_speed)
+    t_per_direction = min(fs0 / (k_t * top_speed), fs0 / (R_O * k_a * abs(hook_speed)))
+    round_trip = 2 * ell / math.sqrt(G_SHEAR / STEEL)
+    assert free.size, "the top node never broke free"
+    print(
+        f"V {top_speed:.4g} rad/s, v {hook_speed:.4g} m/s, Fs0 {fs0:.2f} N.m: the top node breaks free at "
+        f"{free[0]:.4f} s; cone t* {t_joint:.4f} s, per direction {t_per_direction:.4f} s, "
+        f"round trip {round_trip:.4f} s"
+    )
+    # the top node alone: its 1.5 elements
+    assert r["stuck_length"][np.searchsorted(t, free[0])] == pytest.approx(CONE_LENGTH - 1.5 * ell)
+    # each load alone stays below the level when the node breaks free
+    assert k_t * top_speed * free[0] < fs0 and R_O * k_a * abs(hook_speed) * free[0] < fs0
+    assert abs(free[0] - t_joint) < round_trip
+    assert t_per_direction - free[0] > 0.5 * (t_per_direction - t_joint)
+
+
+def cone_reference(top_speed, hook_speed, band, stop, joint):
+    return simulate_coupled_wall_string(
+        length=CONE_LENGTH,
+        area=AREA,
+        polar_moment=J_POLAR,
+        radius=R_O,
+        youngs_modulus=E_STEEL,
+        shear_modulus=G_SHEAR,
+        density=STEEL,
+        side_force=W_B * math.sin(THETA),
+        mu_static=MU,
+        ratio=RATIO,
+        band=band * R_O,
+        bha_mass=AXIAL_MASS,
+        bha_damping=DAMPING,
+        bha_inertia=528.0,  # the table's default
+        bha_torsion_damping=TORSION_DAMPING,
+        top_speed=top_speed,
+        hook_speed=lambda t: hook_speed,
+        t_end=stop,
+        cells=200,
+        initial_state="rest",
+        joint=joint,
+    )
+
+
+def test_creeping_start_up_in_both_directions_matches_the_joint_coulomb_reference(straight_hole):
+    """From rest, the top stepped to 0.02 rad/s and the hook to 0.4 mm/s upwards, with
+    wall_karnopp_band = 0.05 rad/s: the string creeps inside the band, each node at the
+    static level once free, and twist and stretch run down together (200 m, 200
+    segments).  The vector of the surface loads (torque, r_o (hook load - static)),
+    the sum of the nodes' friction vectors while the string creeps, against
+    simulate_coupled_wall_string's joint Coulomb law (200 cells): within 5 % of the
+    string's static level mu_s w_b sin(theta) r_o L over 4.5 s (measured 3.4 %, 1.1 %
+    until the bit turns), the
+    same reference tested per direction more than 5 times as far; after 3.5 s it is that
+    level within 3 % (per direction it tends to sqrt(2) times it).  The bit starts to
+    turn within 10 % of the reference's time (measured 6 %), the per-direction one at
+    least 3 times as far.  The split between torque and hook load is printed, not
+    judged: inside the band the nodes keep the split they broke free with, the
+    reference turns it towards the sliding velocity."""
+    top_speed, hook_speed, band, stop = 0.02, -4e-4, 0.05, 4.5
+    r = start_up_both_ways(
+        straight_hole,
+        top_speed,
+        hook_speed,
+        stop,
+        ["surface_torque", "hook_load", "bit_speed"],
+        wall_karnopp_band=band,
+    )
+    refs = {joint: cone_reference(top_speed, hook_speed, band, stop, joint) for joint in (True, False)}
+    level = MU * W_B * math.sin(THETA) * R_O * CONE_LENGTH
+
+    def load_vector(torque, hook_load):
+        return np.hypot(torque, R_O * (hook_load - CONE_STATIC_HOOK_LOAD))
+
+    def first_turn(time, bit_speed):
+        moving = time[np.abs(bit_speed) > 0.01 * top_speed]
+        return moving[0] if moving.size else math.inf
+
+    fmu = load_vector(r["surface_torque"], r["hook_load"])
+    ref = {j: load_vector(x["surface_torque"], CONE_STATIC_HOOK_LOAD - x["top_compression"]) for j, x in refs.items()}
+    error = np.max(np.abs(fmu - ref[True])) / level
+    per_direction = np.max(np.abs(ref[False] - ref[True])) / level
+    late = r["time"] > 3.5
+    turns = first_turn(r["time"], r["bit_speed"])
+    ref_turns = {j: first_turn(x["time"], x["bit_speed"]) for j, x in refs.items()}
+    split = {
+        "torque": np.max(np.abs(r["surface_torque"] - refs[True]["surface_torque"])) / level,
+        "hook load": np.max(np.abs(r["hook_load"] - CONE_STATIC_HOOK_LOAD + refs[True]["top_compression"]))
+        * R_O
+        / level,
+    }
+    print(
+        f"load vector / static level {level:.1f} N.m: error {error:.4f}, per direction {per_direction:.4f}; "
+        f"late: FMU {fmu[late].mean() / level:.4f}, reference {ref[True][late].mean() / level:.4f}, "
+        f"per direction {ref[False][late].mean() / level:.4f}"
+    )
+    print(f"bit turns: FMU {turns:.3f} s, reference {ref_turns[True]:.3f} s, per direction {ref_turns[False]:.3f} s")
+    print("split, largest difference / static level:", {k: f"{e:.3f}" for k, e in split.items()})
+    assert np.all(np.isfinite(fmu))
+    assert error < 0.05
+    assert per_direction > 5 * error
+    assert np.max(np.abs(fmu[late] / level - 1)) < 0.03
+    assert ref[False][late].mean() > 1.3 * level
+    assert abs(turns - ref_turns[True]) < 0.1 * ref_turns[True]
+    assert abs(ref_turns[False] - ref_turns[True]) > 3 * abs(turns - ref_turns[True])

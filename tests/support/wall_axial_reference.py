@@ -133,19 +133,30 @@ def simulate_coupled_wall_string(
     cells=1000,
     cfl=0.9,
     sample=1e-3,
+    initial_state="steady",
+    joint=True,
 ):
-    """The same chain turning too, started in steady rotation at top_speed (constant):
-    each cell a disc of inertia rho J ds as well as a mass, its friction a vector of
-    magnitude F_d against its sliding velocity (r omega, v) at the contact.
+    """The same chain turning too, the top at top_speed (constant), started in steady
+    rotation at it (initial_state "steady") or at rest with the top's speed stepped at
+    t = 0 ("rest"): each cell a disc of inertia rho J ds as well as a mass, its friction
+    a vector at the contact against its sliding velocity (r omega, v).
 
-    The friction's direction is taken from the speeds the step would reach without it
-    (a predictor), its magnitude is the dynamic level (or the static one while both
-    speeds are inside the band; a cell turning is never held axially: the vector
-    friction takes only the share v / |(r omega, v)| from the axial motion), and a
-    component that would reverse its speed is clipped to the speed's stop (Moreau), so
-    no friction component drives a cell.  The BHA adds inertia bha_inertia with
-    viscous damping bha_torsion_damping in torsion, no friction.  Returns dict(time,
-    top_compression [N], surface_torque [N.m], bit_speed [rad/s]).
+    joint (the Coulomb law in two directions): the friction vector P / dt is bounded by
+    the level, the static one while the sliding speed |(r omega, v)| at the step's start
+    is inside the band, the dynamic one otherwise.  A cell is held if the impulse that
+    stops it, (m_t r omega_free, m v_free) with m_t = rho J ds / r^2 the disc's mass at
+    the contact (dt times the vector of the loads for a cell at rest), is within dt
+    times the level; otherwise P has the level's magnitude and opposes the speed after
+    the step (implicit, Moreau): u_i = u_free,i M_i s / (M_i s + L) with s = |u| the
+    root of sum (M_i u_free,i / (M_i s + L))^2 = 1, so no component reverses.
+
+    joint=False is the earlier per-direction law kept as the comparison: the direction
+    from the speeds without friction (a predictor), the dynamic level's share, and
+    while both speeds are inside the band each direction tested against the whole
+    static level (a held cell carries up to sqrt(2) times it), each component clipped
+    to its speed's stop.  The BHA adds inertia bha_inertia with viscous damping
+    bha_torsion_damping in torsion, no friction.  Returns dict(time, top_compression
+    [N], surface_torque [N.m], bit_speed [rad/s], bit_axial_speed [m/s]).
     """
     ds = length / cells
     c = math.sqrt(youngs_modulus / density)
@@ -159,25 +170,30 @@ def simulate_coupled_wall_string(
     Fs = mu_static * side_force * ds  # force levels [N]
     Fd = ratio * Fs
     omega = float(top_speed)
-    # steady rotation: every cell at omega, the torque in each spring the friction
-    # below it plus the BHA damper's
-    w = np.full(cells, omega)
-    cell_torque = Fd * radius * (1.0 if abs(radius * omega) >= band else 0.0)
-    below = bha_torsion_damping * omega + cell_torque * np.arange(cells, 0, -1)  # spring above cell i
     theta = np.zeros(cells)
-    theta_bha = 0.0
-    # the angles from the bit up: theta_bha = 0, the last half spring, then the inner springs
-    theta[-1] = theta_bha + (bha_torsion_damping * omega) / (2 * kt)
-    for i in range(cells - 2, -1, -1):
-        theta[i] = theta[i + 1] + below[i + 1] / kt
-    theta_top = theta[0] + below[0] / (2 * kt)
-    w_bha = omega
+    theta_bha = theta_top = 0.0
+    if initial_state == "rest":
+        w = np.zeros(cells)
+        w_bha = 0.0
+    else:
+        # steady rotation: every cell at omega, the torque in each spring the friction
+        # below it plus the BHA damper's
+        w = np.full(cells, omega)
+        cell_torque = Fd * radius * (1.0 if abs(radius * omega) >= band else 0.0)
+        below = bha_torsion_damping * omega + cell_torque * np.arange(cells, 0, -1)  # spring above cell i
+        # the angles from the bit up: theta_bha = 0, the last half spring, then the inner springs
+        theta[-1] = theta_bha + (bha_torsion_damping * omega) / (2 * kt)
+        for i in range(cells - 2, -1, -1):
+            theta[i] = theta[i + 1] + below[i + 1] / kt
+        theta_top = theta[0] + below[0] / (2 * kt)
+        w_bha = omega
+    m_t = inertia / radius**2
     u = np.zeros(cells)
     v = np.zeros(cells)
     u_top = u_bha = v_bha = 0.0
     n_samples = int(round(t_end / sample)) + 1
     out_t = np.arange(n_samples) * sample
-    out_c, out_T, out_w = np.zeros(n_samples), np.zeros(n_samples), np.zeros(n_samples)
+    out_c, out_T, out_w, out_v = (np.zeros(n_samples) for _ in range(4))
     step = 0
     for i in range(n_samples):
         if i > 0:
@@ -201,19 +217,24 @@ def simulate_coupled_wall_string(
                 torque[-1] -= t_bot
                 v_free = v + dt * force / m
                 w_free = w + dt * torque / inertia
-                slide = np.hypot(radius * w_free, v_free)
-                slow = (np.abs(v) < band) & (np.abs(radius * w) < band)
-                level = np.where(slow, Fs, Fd)
-                safe = np.where(slide > 0, slide, 1.0)
-                f_axial = np.where(slide > 0, level * np.abs(v_free) / safe, 0.0)
-                f_tangential = np.where(slide > 0, level * np.abs(radius * w_free) / safe, 0.0)
-                # inside the band a cell is held while its load stays within the static level
-                f_axial = np.where(slow, level, f_axial)
-                f_tangential = np.where(slow, level, f_tangential)
-                dv = dt * f_axial / m
-                dw = dt * f_tangential * radius / inertia
-                v = np.where(np.abs(v_free) <= dv, 0.0, v_free - dv * np.sign(v_free))
-                w = np.where(np.abs(w_free) <= dw, 0.0, w_free - dw * np.sign(w_free))
+                if joint:
+                    level = np.where(np.hypot(radius * w, v) < band, Fs, Fd)
+                    w, v = joint_coulomb(radius * w_free, v_free, m_t, m, dt * level)
+                    w = w / radius
+                else:
+                    slide = np.hypot(radius * w_free, v_free)
+                    slow = (np.abs(v) < band) & (np.abs(radius * w) < band)
+                    level = np.where(slow, Fs, Fd)
+                    safe = np.where(slide > 0, slide, 1.0)
+                    f_axial = np.where(slide > 0, level * np.abs(v_free) / safe, 0.0)
+                    f_tangential = np.where(slide > 0, level * np.abs(radius * w_free) / safe, 0.0)
+                    # inside the band each direction held while its load stays within the static level
+                    f_axial = np.where(slow, level, f_axial)
+                    f_tangential = np.where(slow, level, f_tangential)
+                    dv = dt * f_axial / m
+                    dw = dt * f_tangential * radius / inertia
+                    v = np.where(np.abs(v_free) <= dv, 0.0, v_free - dv * np.sign(v_free))
+                    w = np.where(np.abs(w_free) <= dw, 0.0, w_free - dw * np.sign(w_free))
                 v_bha = (v_bha * (bha_mass / dt - 0.5 * bha_damping) + c_bot) / (bha_mass / dt + 0.5 * bha_damping)
                 w_bha = (w_bha * (bha_inertia / dt - 0.5 * bha_torsion_damping) + t_bot) / (
                     bha_inertia / dt + 0.5 * bha_torsion_damping
@@ -228,4 +249,31 @@ def simulate_coupled_wall_string(
         out_c[i] = 2 * k * (u_top - u[0])
         out_T[i] = 2 * kt * (theta_top - theta[0])
         out_w[i] = w_bha
-    return dict(time=out_t, top_compression=out_c, surface_torque=out_T, bit_speed=out_w)
+        out_v[i] = v_bha
+    return dict(time=out_t, top_compression=out_c, surface_torque=out_T, bit_speed=out_w, bit_axial_speed=out_v)
+
+
+def joint_coulomb(ut_free, v_free, m_t, m, impulse):
+    """The speeds (tangential at the contact, axial) after a friction impulse whose
+    magnitude is at most ``impulse`` (per cell), against the motion: zero if the
+    impulse that stops the cell, (m_t ut_free, m v_free), is within it; otherwise the
+    impulse opposes the speed after it.  With M = (m_t, m) and L the impulse, the speed
+    after it is u_i = u_free,i M_i s / (M_i s + L) where s = |u| solves
+    g(s) = sum (M_i u_free,i / (M_i s + L))^2 - 1 = 0: g falls and is convex, so Newton
+    from below, starting at |u_free| - L / min(M) (no component loses more than
+    L / M_i), rises to the root."""
+    pt, pa = m_t * ut_free, m * v_free
+    held = np.hypot(pt, pa) <= impulse
+    s = np.maximum(np.hypot(ut_free, v_free) - impulse / min(m_t, m), 0.0)
+    for _ in range(60):
+        den_t, den_a = m_t * s + impulse, m * s + impulse
+        qt, qa = pt / den_t, pa / den_a
+        g = qt * qt + qa * qa - 1.0
+        slope = -2.0 * (qt * qt * m_t / den_t + qa * qa * m / den_a)
+        step = np.where(held, 0.0, g / np.where(held, -1.0, slope))  # a held cell's slope may be 0
+        s = np.maximum(s - step, 0.0)
+        if np.max(np.abs(step)) <= 1e-13 * (np.max(s) + 1e-300):
+            break
+    ut = np.where(held, 0.0, ut_free * m_t * s / (m_t * s + impulse))
+    v = np.where(held, 0.0, v_free * m * s / (m * s + impulse))
+    return ut, v

@@ -25,11 +25,20 @@ static double sliding_level(double Fs, double ratio, double band, double speed)
     return speed < band ? Fs : ratio * Fs;
 }
 
-double wall_node_speed(double S, double Zsum, double Fs, double ratio, double band, double v, double r,
+/* the Coulomb cone |(F, F_other)| <= Fs: what the other direction, held or in its
+ * band with the friction F_other, leaves of the static level */
+static double static_level_left(double Fs, double F_other)
+{
+    double left = Fs * Fs - F_other * F_other;
+    return left > 0 ? sqrt(left) : 0.0;
+}
+
+double wall_node_speed(double S, double Zsum, double Fs, double ratio, double band, double v, double r, double F_other,
                        double *friction, int *stuck)
 {
     double sign = S >= 0 ? 1.0 : -1.0, a = fabs(S), w;
     if (fabs(v) < band * r) {
+        if (F_other != 0) Fs = static_level_left(Fs, F_other);
         w = wall_node_speed_turning(S, Zsum, Fs, ratio, band, friction);
         *stuck = w == 0.0;
         return w;

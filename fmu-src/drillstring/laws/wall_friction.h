@@ -3,7 +3,8 @@
  * level f Fs while it slides, and a Karnopp band: an element slower than the band
  * is held at rest while the torque on it stays within Fs, and otherwise slides
  * against Fs; faster than the band the dynamic level applies.  The friction acts
- * against the sliding velocity (r omega, v), so an axial speed v takes a share.
+ * against the sliding velocity (r omega, v), so an axial speed v takes a share; held
+ * in both directions, the vector of the two stays within Fs (the Coulomb cone).
  * Theory: docs/theory/wall_friction.md. */
 #ifndef WALL_FRICTION_H
 #define WALL_FRICTION_H
@@ -41,8 +42,10 @@ static inline double wall_node_speed_turning(double S, double Zsum, double Fs, d
 /* A massless friction node between two lines of impedances summing to Zsum, on
  * which the arriving waves would apply the torque S at rest: its speed, the wall
  * torque it takes (*friction, signed like the speed; the reaction when stuck) and
- * whether it is stuck.  Fs: static torque level; v: axial speed; r: outer radius. */
-double wall_node_speed(double S, double Zsum, double Fs, double ratio, double band, double v, double r,
+ * whether it is stuck.  Fs: static torque level; v: axial speed; r: outer radius.
+ * F_other: the other direction's friction as a torque (0 if none is known); while
+ * v is inside the band it takes its share of the Coulomb cone. */
+double wall_node_speed(double S, double Zsum, double Fs, double ratio, double band, double v, double r, double F_other,
                        double *friction, int *stuck);
 /* the axial drag [N, up positive] of an element sliding at (r omega, v) whose
  * static torque level is Fs */

@@ -175,22 +175,27 @@ static inline double read_ring(const WallNodes *nodes, const double *ring, int j
 static int64_t latest(const WallNodes *nodes, double t);
 
 /* Node j's law at time s: its speed and its friction *F, from the twist (or push)
- * S the arriving waves would apply at rest.  The other direction's speed comes from
- * the coupled line's latest computed node speed at or before s (an explicit
- * coupling: both lines are advanced together, so it lags by about a grid step), or
- * the held axial speed v. */
+ * S the arriving waves would apply at rest.  The other direction's speed and
+ * friction come from the coupled line's latest computed node at or before s (an
+ * explicit coupling: both lines are advanced together, so they lag by about a grid
+ * step), or the held axial speed v without friction. */
 static double node_law(const WallNodes *nodes, int j, double S, double Zsum, double s, double *F)
 {
     const WallNodes *c = nodes->coupled;
-    double other = c ? c->w[at(c, j, latest(c, s))] : nodes->v, r = nodes->r[j], x;
+    size_t i = c ? at(c, j, latest(c, s)) : 0;
+    double other = c ? c->w[i] : nodes->v, r = nodes->r[j], x;
     int stuck;
     if (!nodes->axial) {
-        if (other == 0) return wall_node_speed_turning(S, Zsum, nodes->Fs[j], nodes->ratio, nodes->band, F);
-        return wall_node_speed(S, Zsum, nodes->Fs[j], nodes->ratio, nodes->band, other, r, F, &stuck);
+        if (other == 0 && !c) return wall_node_speed_turning(S, Zsum, nodes->Fs[j], nodes->ratio, nodes->band, F);
+        /* the axial node's force [N] as a torque */
+        return wall_node_speed(S, Zsum, nodes->Fs[j], nodes->ratio, nodes->band, other, r, c ? r * c->F[i] : 0.0, F,
+                               &stuck);
     }
     /* axial: the torsional law in its own units, speed v / r and force F r, so that
-     * the levels, the band and the share of (r omega, v) are the torsional node's */
-    x = wall_node_speed(r * S, r * r * Zsum, nodes->Fs[j], nodes->ratio, nodes->band, other, 1.0, F, &stuck);
+     * the levels, the band, the cone and the share of (r omega, v) are the torsional
+     * node's */
+    x = wall_node_speed(r * S, r * r * Zsum, nodes->Fs[j], nodes->ratio, nodes->band, other, 1.0, c ? c->F[i] : 0.0, F,
+                        &stuck);
     *F /= r;
     return r * x;
 }

@@ -18,7 +18,8 @@
  * on its own grid (one axial pipe element's delay): the same equations with speed
  * in m/s and force in N.  The two lines are coupled explicitly: a node slides
  * against (r w, v) with the other line's node speed taken at that line's latest
- * computed grid time at or before its own. */
+ * computed grid time at or before its own, and while that speed is inside its band
+ * tests sticking in the Coulomb cone with that line's friction at the same time. */
 #ifndef WALL_NODES_H
 #define WALL_NODES_H
 
