@@ -47,25 +47,31 @@ def ramp(v, t_ramp):
     return lambda t: {"hook_speed": v * (min(t / t_ramp, 1.0) if t_ramp > 0 else 1.0)}
 
 
+# off bottom with the axial nodes: the bit's contact force stays below a newton
+OFF_BOTTOM = dict(
+    string_model="dlpm",
+    bit_rock_law="formation_contact",
+    formation_stiffness=1.0,
+    wob_setpoint=0.0,
+    wall_friction=MU,
+    wall_friction_ratio=RATIO,
+    bha_damping=TORSION_DAMPING,
+    axial_mass=AXIAL_MASS,
+    axial_damping=DAMPING,
+)
+
+
+def run_off_bottom(stop, inputs, outputs, **start):
+    """The FMU from OFF_BOTTOM with ``start`` over it, at steps of H."""
+    d = Drillstring(**dict(OFF_BOTTOM, **start))
+    try:
+        return d.run(stop, h=H, outputs=outputs, inputs=inputs)
+    finally:
+        d.free()
+
+
 def trip(survey, v, stop, omega=0.0, law="formation_contact", ramp_time=1.0, outputs=None, **extra):
     """Trip the straight hole off bottom: hook speed ramped from 0 to v in ramp_time."""
-    params = dict(
-        string_model="dlpm",
-        pipe_length=LENGTH,
-        well_trajectory=survey,
-        bit_rock_law=law,
-        formation_stiffness=1.0,  # the bit's contact force stays below a newton: off bottom
-        initial_state="steady" if omega else "rest",
-        drive_speed=omega,
-        hook_speed=0.0,
-        wob_setpoint=0.0,
-        wall_friction=MU,
-        wall_friction_ratio=RATIO,
-        bha_damping=TORSION_DAMPING,
-        axial_mass=AXIAL_MASS,
-        axial_damping=DAMPING,
-    )
-    params.update(extra)
     names = outputs or [
         "hook_load",
         "surface_torque",
@@ -78,11 +84,15 @@ def trip(survey, v, stop, omega=0.0, law="formation_contact", ramp_time=1.0, out
         "wall_drag",
         "wall_power_min",
     ]
-    d = Drillstring(**params)
-    try:
-        return d.run(stop, h=H, outputs=names, inputs=ramp(v, ramp_time))
-    finally:
-        d.free()
+    start = dict(
+        pipe_length=LENGTH,
+        well_trajectory=survey,
+        bit_rock_law=law,
+        initial_state="steady" if omega else "rest",
+        drive_speed=omega,
+        hook_speed=0.0,
+    )
+    return run_off_bottom(stop, ramp(v, ramp_time), names, **dict(start, **extra))
 
 
 @pytest.mark.parametrize("omega", [0.0, 2.0], ids=["sliding", "rotating"])
@@ -315,27 +325,15 @@ def test_tripping_a_horizontal_section_carries_the_soft_string_drag_along_the_ax
 
 
 def pull_while_rotating_in_the_j_well(mu, omega, dv, t1, stop, **extra):
-    """wall_torque of the 60 deg J-well rotated steadily off bottom (formation_contact),
-    the hook pulled at dv from t1."""
-    d = Drillstring(
-        string_model="dlpm",
-        bit_rock_law="formation_contact",
-        formation_stiffness=1.0,
-        initial_state="steady",
-        drive_speed=omega,
-        hook_speed=0.0,
-        wob_setpoint=0.0,
-        wall_friction=mu,
-        wall_friction_ratio=RATIO,
-        axial_mass=AXIAL_MASS,
-        axial_damping=DAMPING,
-        **dict(HORIZONTAL, hold_inclination=math.radians(60)),
-        **extra,
+    """wall_torque of the 60 deg J-well rotated steadily off bottom, the hook pulled at
+    dv from t1."""
+    start = dict(HORIZONTAL, hold_inclination=math.radians(60), initial_state="steady", drive_speed=omega)
+    return run_off_bottom(
+        stop,
+        lambda t: {"hook_speed": -dv if t >= t1 else 0.0},
+        ["wall_torque"],
+        **dict(start, hook_speed=0.0, wall_friction=mu, **extra),
     )
-    try:
-        return d.run(stop, h=H, outputs=["wall_torque"], inputs=lambda t: {"hook_speed": -dv if t >= t1 else 0.0})
-    finally:
-        d.free()
 
 
 def test_a_tension_wave_moves_the_side_forces_of_the_build_only_when_it_gets_there():
@@ -465,29 +463,17 @@ CONE_STATIC_HOOK_LOAD = AXIAL_MASS * G * math.cos(THETA) + W_B * CONE_LENGTH * m
 def start_up_both_ways(survey, top_speed, hook_speed, stop, outputs, **extra):
     """From rest, the top drive's speed and the hook's (down positive) stepped at t = 0,
     the bit free (no bit friction, off bottom)."""
-    params = dict(
-        string_model="dlpm",
+    start = dict(
         pipe_length=CONE_LENGTH,
         well_trajectory=survey,
-        bit_rock_law="formation_contact",
-        formation_stiffness=1.0,
         friction_law="none",
         initial_state="rest",
         drive_speed=top_speed,
         hook_speed=hook_speed,
-        wob_setpoint=0.0,
-        wall_friction=MU,
-        wall_friction_ratio=RATIO,
-        bha_damping=TORSION_DAMPING,
-        axial_mass=AXIAL_MASS,
-        axial_damping=DAMPING,
     )
-    params.update(extra)
-    d = Drillstring(**params)
-    try:
-        return d.run(stop, h=H, outputs=outputs, inputs=lambda t: {"drive_speed": top_speed, "hook_speed": hook_speed})
-    finally:
-        d.free()
+    return run_off_bottom(
+        stop, lambda t: {"drive_speed": top_speed, "hook_speed": hook_speed}, outputs, **dict(start, **extra)
+    )
 
 
 def test_a_node_held_both_ways_breaks_free_when_the_vector_of_its_loads_reaches_the_static_level(straight_hole):
