@@ -24,7 +24,9 @@ in it at all.
 Cases: string B torsional DLPM with the FMU's defaults (run_bench.py), the
 axial cases of run_axial_bench.py (axial_cases()), the wall-friction DLPM of
 run_wall_bench.py (30 s: the bit breaks free after 10 s), and the FE model of
-fe_bench.py: full order with coupling (its 'full' case) and 12 modes (its
+fe_bench.py: full order with coupling (its 'full' case: the bending DOFs stay
+at rest), the same with a lateral deflection (its 'full+lateral': all 140 DOF
+integrated, issue 15's "FE full order with coupling") and 12 modes (its
 'reduced 12').  Instruction counts do not depend on load, so --jobs runs go in
 parallel.
 
@@ -57,7 +59,8 @@ from run_axial_bench import axial_cases, driver_args  # noqa: E402
 from run_bench import BenchError, build_driver  # noqa: E402
 from run_wall_bench import wall_cases  # noqa: E402
 
-FE_CASES = ("full", "reduced 12")  # fe_bench.CASES keys: full order with coupling, 12 modes
+# fe_bench.CASES keys: full order (bending DOFs at rest), with a lateral deflection (all 140 DOF), 12 modes
+FE_CASES = ("full", "full+lateral", "reduced 12")
 
 
 def cases(args):
@@ -71,13 +74,17 @@ def cases(args):
     )
     for key in FE_CASES:
         params = {name: value for _, name, value in fe_bench.BASE + fe_bench.CASES[key]}
-        label = {"full": "FE full order (140 DOF), coupling on", "reduced 12": "FE reduced, 12 modes"}[key]
+        label = {
+            "full": "FE full order (140 DOF), coupling on",
+            "full+lateral": "FE full order, lateral deflection with coupling (140 DOF integrated)",
+            "reduced 12": "FE reduced, 12 modes",
+        }[key]
         out.append(
             (
                 f"{label}, string A, 100 RPM (fe_bench.py '{key}')",
                 params,
                 [],
-                args.fe_stop if key == "full" else args.fe_reduced_stop,
+                args.fe_reduced_stop if key == "reduced 12" else args.fe_stop,
             )
         )
     return out
