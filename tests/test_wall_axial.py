@@ -344,10 +344,12 @@ def test_a_tension_wave_moves_the_side_forces_of_the_build_only_when_it_gets_the
     torque (the string slides at the dynamic level) stays as it is until the front
     reaches the kickoff, grows linearly as it crosses the build, and holds at
     mu_d r_o kappa Z dv L_build along the straight hold until the front reaches the bit.
-    Measured: the plateau converges to it at first order in wall_segments (-2.3 % at
-    200, -1.2 % at 400; the front's drag and the torque's share of the sliding are a few
-    tenths of that), the ramp's midpoint within 5 %.  A side force set from the hook
-    speed at t1 would move at once."""
+    Measured: the plateau -0.18 % off it at 200 and at 400 segments (the front's drag and
+    the torque's share of the sliding), the ramp's midpoint within 5 % (the nodes see
+    the front a grid step late).  A side force set from the hook speed at t1 would
+    move at once; one whose elements at the build's ends let the straight part's weight
+    cancel the curve's tension term was an element's worth low (-2.2 % at 200
+    segments, -1.2 % at 400)."""
     mu, omega, dv, t1 = 0.02, 40.0, 0.01, 0.5
     kappa, kickoff, length = HORIZONTAL["build_rate"], HORIZONTAL["kickoff_depth"], HORIZONTAL["pipe_length"]
     build = math.radians(60) / kappa
@@ -373,7 +375,7 @@ def test_a_tension_wave_moves_the_side_forces_of_the_build_only_when_it_gets_the
         assert np.abs(change[before]).max() < 1e-3 * expected
         assert np.ptp(change[plateau]) < 0.01 * expected
         assert abs(halfway - 0.5 * expected) < 0.05 * expected
-    assert abs(deficit[200]) < 0.03 and abs(deficit[400]) < 0.6 * abs(deficit[200])
+    assert abs(deficit[200]) < 0.005 and abs(deficit[400]) < 0.005
 
 
 def test_formation_contact_starts_rotating_from_rest_and_drills_on_bottom_in_the_j_well():

@@ -150,9 +150,13 @@ void soft_string_compute(SoftString *s, const StringGeometry *g, const DragCase 
         double N_sum = 0, M_sum = 0, W_sum = 0, r_mid = s->radius[e], Vx = 0, Vy = 0, Ux = 0, Uy = 0, NN;
         for (; i < s->sub_end[e]; i++) {
             double N = sqrt(pow(T * s->turn[i], 2) + pow(T * s->build[i] + s->weight[i], 2));
-            /* the side force's vector and its change per newton of tension */
-            Vx += T * s->turn[i], Vy += T * s->build[i] + s->weight[i];
-            Ux += s->turn[i], Uy += s->build[i];
+            /* the side force's vector and its change per newton of tension, over the
+             * curved sub-elements: a straight one's side force is the weight's alone,
+             * and where a curve ends inside an element the two must not cancel */
+            if (s->turn[i] != 0 || s->build[i] != 0) {
+                Vx += T * s->turn[i], Vy += T * s->build[i] + s->weight[i];
+                Ux += s->turn[i], Uy += s->build[i];
+            }
             double vs = sqrt(pow(s->radius_sub[i] * c->omega, 2) + c->v * c->v);
             T += s->axial[i] - (vs > 0 ? c->mu * N * c->v / vs : 0.0);
             N_sum += N;

@@ -40,9 +40,10 @@ typedef struct {
     double *tension_top;   /* tension at the element's top [N] */
     /* The side force under a change dT of the element's tension [N]: normal_force
      * (sqrt(side_a^2 + 2 side_p dT + side_q dT^2) + 1 - side_a), from the resultants
-     * V of the sub-elements' side forces and U of their change per newton, relative
-     * to normal_force (side_a = |V| / normal_force < 1 where they cancel about a
-     * neutral point: that deficit is kept as it is). */
+     * V of the curved sub-elements' side forces and U of their change per newton,
+     * relative to normal_force (side_a = |V| / normal_force < 1 where the element is
+     * partly straight, or they cancel about a neutral point: that part is kept as it
+     * is). */
     double *side_a, *side_p, *side_q;
     double bit_tension; /* tension just above the bit [N] */
     double hook_load;   /* tension at md 0 [N] */
