@@ -81,3 +81,40 @@ def test_rgd_gives_the_torque_whatever_the_friction_law(model):
         assert np.array_equal(runs[0]["tob"], other["tob"])
         assert np.array_equal(runs[0]["bit_speed"], other["bit_speed"])
     assert np.max(np.abs(runs[0]["tob"])) > 100.0  # the law did load the bit
+
+
+@pytest.mark.parametrize("model", ["dlpm", "lumped"])
+def test_a_bit_off_bottom_holds_no_torque_and_turns_when_the_twist_reaches_it(model):
+    """formation_contact off bottom (the rock barely touched: formation_stiffness 1 N/m,
+    no WOB setpoint), the top driven at 1 rad/s from rest, inputs held: the bit's static
+    limit mu_s R W is nothing, so the torque on the bit stays at it and the bit turns once
+    the twist arrives (the DLPM's front after L / c, 0.64 s for string B; the lumped
+    chain at once).  Its stick roots started at exactly zero, which CVODE does not
+    report when they move off it: the bit held 1802 N.m (dlpm) and 990 N.m (lumped) and
+    never turned."""
+    mu_static, bit_radius = 0.8, 0.1  # set here, so that the limit is known
+    d = Drillstring(
+        string_model=model,
+        bit_rock_law="formation_contact",
+        formation_stiffness=1.0,
+        wob_setpoint=0.0,
+        initial_state="rest",
+        drive_speed=1.0,
+        mu_static=mu_static,
+        bit_radius=bit_radius,
+    )
+    try:
+        r = d.run(4.0, h=1e-3, outputs=["bit_speed", "tob", "wob", "stuck"])
+    finally:
+        d.free()
+    moving = r["time"][r["stuck"] == 0]
+    limit = mu_static * bit_radius * r["wob"].max()
+    print(
+        f"{model}: WOB at most {r['wob'].max():.2e} N, |TOB| at most {np.abs(r['tob']).max():.2e} N.m "
+        f"(limit {limit:.2e}); the bit first slips at {moving[0] if moving.size else math.nan:.3f} s, "
+        f"turns at {r['bit_speed'][-1]:.3f} rad/s at the end"
+    )
+    assert r["wob"].max() < 1.0
+    assert np.abs(r["tob"]).max() <= limit + 1e-6
+    assert moving.size and np.all(r["stuck"][r["time"] > 1.0] == 0)
+    assert r["bit_speed"][-1] > 0.5
