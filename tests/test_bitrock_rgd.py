@@ -101,8 +101,7 @@ def test_bit_at_rest_on_bottom_indents_until_the_cutting_force_carries_the_load(
     cut = LAW["zeta"] * LAW["eps"] * LAW["a"]
     d_c = 1e-4  # rgd_contact_depth default
     d = W0 / (cut + full / d_c) if W0 < cut * d_c + full else (W0 - full) / cut
-    # at t0 the bit has not pressed in: it holds no torque yet, so it is not stuck
-    assert r["stuck"][1:].all() and not r["bit_bounce"][1:].any()
+    assert r["stuck"].all() and not r["bit_bounce"][1:].any()
     assert r["wob"][-1] == pytest.approx(W0, rel=1e-6)
     assert r["depth_of_cut"][-1] == pytest.approx(d, rel=1e-6)
     assert r["bit_depth"][-1] == pytest.approx(d / 4, rel=1e-6)

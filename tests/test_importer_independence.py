@@ -64,7 +64,7 @@ def test_the_axial_dlpm_is_chaotic_and_the_grids_move_it_no_more_than_a_1e_12_ch
     t8, t4 = first_exceeding(d_twin, t, 1e-8), first_exceeding(d_twin, t, 1e-4)
     assert t4 < stop and np.log(1e4) / (t4 - t8) > 1 / 1.5, (t8, t4)
     assert first_exceeding(d_grid, t, 1e-6) >= first_exceeding(d_twin, t, 1e-6) - 2.0
-    assert relative_deviation(grid["bit_speed"], base["bit_speed"]) > 1e-4  # the claim's premise
+    assert relative_deviation(grid["bit_speed"], base["bit_speed"]) > 1e-3  # the claim's premise
 
 
 def test_a_rel_tolerance_between_0_and_1e_12_is_refused_naming_it():

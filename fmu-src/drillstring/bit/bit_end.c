@@ -155,17 +155,14 @@ static void log_changes(BitEnd *b, double t, const double *y, BitMode mode, int 
                      contact_name(b->contact));
 }
 
-/* A bit that holds no static torque (off bottom, no WOB) is not stuck, even at rest
- * under no torque: its stick roots would start at exactly zero, and CVODE reports no
- * root for a function that moves off zero, so it would hold any torque that came. */
 void bit_end_settle(BitEnd *b, double t, const double *y)
 {
     double Tab = applied(b, t, y), Ts = static_torque_at_rest(b, t, y);
-    if (fabs(Tab) <= Ts && Ts > 0) {
+    if (fabs(Tab) <= Ts) {
         b->mode = MODE_STICK;
     } else {
         b->mode = MODE_SLIP;
-        b->dir = Tab >= 0 ? 1 : -1;
+        b->dir = Tab > 0 ? 1 : -1;
     }
 }
 
