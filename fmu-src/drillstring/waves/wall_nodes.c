@@ -171,7 +171,6 @@ static double ring_at(const WallNodes *nodes, const double *ring, int j, double 
     return (1 - f) * ring[at(nodes, j, k0)] + f * ring[at(nodes, j, k0 + 1)];
 }
 
-/* what node j's ring holds at k - lag (and linearly towards k - lag - 1) */
 /* node j's value at k - lag (and linearly towards k - lag - 1) */
 static inline double read_ring(const WallNodes *nodes, const double *ring, int j, const WallSegment *s, int64_t k)
 {
