@@ -287,7 +287,6 @@ def run_hil(
         clock = time.perf_counter
         gc_was_enabled = gc.isenabled()
         gc.disable()
-        steal0 = _steal_seconds()
         t0_wall = clock() + 0.05  # first tick shortly after the handshake
         try:
             _sleep_until(t0_wall)
@@ -362,7 +361,6 @@ def run_hil(
         finally:
             if gc_was_enabled:
                 gc.enable()
-        steal1 = _steal_seconds()
         _goodbye(sock)
         result = rec.result()
     finally:
@@ -398,7 +396,7 @@ def run_hil(
         "work_us": _stats_us(work),
         "pickup_us": _stats_us(pickup[received]),
         "notes": notes,
-        "steal_s": None if steal0 is None or steal1 is None else steal1 - steal0,
+        "steal_s": None if steal_marks[0] is None or steal_marks[-1] is None else steal_marks[-1] - steal_marks[0],
         "steal_free_steps": int((steal == 0).sum()),
         "steal_free_misses": int(missed[steal == 0].sum()),
     }

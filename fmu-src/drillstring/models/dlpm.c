@@ -269,7 +269,6 @@ static void set_wall_levels(Dlpm *m)
             ax->side_p[j] = m->well.profile.side_p[j], ax->side_q[j] = m->well.profile.side_q[j];
         }
     }
-    if (ax) ax->dynamic_side = 1;
 }
 
 /* The side forces of the static string.  An axial line carries the drag and the

@@ -191,16 +191,16 @@ static double line_tension(const WallNodes *ax, int j, int64_t k)
     return -0.5 * (up->Z * (w - 2 * ax->b[i]) + down->Z * (2 * ax->a[i] - w));
 }
 
-/* Node j's static level at grid index k (time s): Fs, or with an axial line whose
- * tension moves the side forces, Fs scaled by the side force at that line's tension
- * one step before (its own line) or at its latest grid time (the torsional line):
- * explicit, like the speeds' coupling. */
-static double static_level(const WallNodes *nodes, int j, int64_t k, double s)
+/* Node j's static level at grid index k: Fs, or with an axial line, whose tension
+ * moves the side forces, Fs scaled by the side force at that line's tension one step
+ * before (its own line) or at k_coupled, the axial line's latest grid index (the
+ * torsional line): explicit, like the speeds' coupling. */
+static double static_level(const WallNodes *nodes, int j, int64_t k, int64_t k_coupled)
 {
     const WallNodes *ax = nodes->axial ? nodes : nodes->coupled;
     double dT, a, x;
-    if (!ax || !ax->dynamic_side) return nodes->Fs[j];
-    dT = line_tension(ax, j, ax == nodes ? k - 1 : latest(ax, s));
+    if (!ax) return nodes->Fs[j];
+    dT = line_tension(ax, j, ax == nodes ? k - 1 : k_coupled);
     a = ax->side_a[j];
     x = a * a + dT * (2 * ax->side_p[j] + dT * ax->side_q[j]);
     return nodes->Fs[j] * fmin(sqrt(fmax(x, 0.0)) + 1 - a, 1e6); /* fmax: a rounding below 0, or NaN */
@@ -214,8 +214,9 @@ static double static_level(const WallNodes *nodes, int j, int64_t k, double s)
 static double node_law(const WallNodes *nodes, int j, double S, double Zsum, int64_t k, double *F)
 {
     const WallNodes *c = nodes->coupled;
-    double s = nodes->t0 + k * nodes->h, Fs = static_level(nodes, j, k, s);
-    size_t i = c ? at(c, j, latest(c, s)) : 0;
+    int64_t k_coupled = c ? latest(c, nodes->t0 + k * nodes->h) : 0;
+    double Fs = static_level(nodes, j, k, k_coupled);
+    size_t i = c ? at(c, j, k_coupled) : 0;
     double other = c ? c->w[i] : nodes->v, r = nodes->r[j], x;
     int stuck;
     if (!nodes->axial) {

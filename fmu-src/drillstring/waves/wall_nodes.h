@@ -41,12 +41,11 @@ typedef struct WallNodes {
     WallSegment *segment; /* n + 1 */
     double *Fs, *r;       /* per node: static torque level [N.m], outer radius [m] */
     double *top, *bottom; /* per node: md of the element it holds [m] (a joint holds none) */
-    /* An axial line's tension changes its side forces (dynamic_side): node j's levels
-     * are Fs[j] (sqrt(a^2 + 2 p dT + q dT^2) + 1 - a), dT its line force at the last
-     * grid time (soft_string.h's side_a, side_p, side_q); the torsional line takes
-     * them from it. */
+    /* An axial line's tension changes its side forces: node j's levels are Fs[j]
+     * (sqrt(a^2 + 2 p dT + q dT^2) + 1 - a), dT its line force at the last grid time
+     * (soft_string.h's side_a, side_p, side_q); the torsional line takes them from
+     * it.  An axial line's only, set with its levels. */
     double *side_a, *side_p, *side_q;
-    int dynamic_side;
     double ratio, band; /* dynamic / static, Karnopp band [rad/s] */
     double v;           /* the string's axial speed over the step (down positive) [m/s] */
     int axial;          /* an axial line: speeds [m/s], forces [N]; Fs, r and band the torsional ones */

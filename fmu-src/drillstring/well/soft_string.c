@@ -147,7 +147,7 @@ void soft_string_compute(SoftString *s, const StringGeometry *g, const DragCase 
     int e, i = 0;
     s->bit_tension = T;
     for (e = s->n - 1; e >= 0; e--) {
-        double N_sum = 0, M_sum = 0, W_sum = 0, r_mid = s->radius[e], Vx = 0, Vy = 0, Ux = 0, Uy = 0, NN;
+        double N_sum = 0, M_sum = 0, W_sum = 0, r_mid = s->radius[e], Vx = 0, Vy = 0, Ux = 0, Uy = 0;
         for (; i < s->sub_end[e]; i++) {
             double N = sqrt(pow(T * s->turn[i], 2) + pow(T * s->build[i] + s->weight[i], 2));
             /* the side force's vector and its change per newton of tension, over the
@@ -170,10 +170,12 @@ void soft_string_compute(SoftString *s, const StringGeometry *g, const DragCase 
         s->weight_axial[e] = W_sum;
         s->tension_top[e] = T;
         /* no side force (a straight vertical element): none from a tension either */
-        NN = N_sum * N_sum;
-        s->side_a[e] = NN > 0 ? sqrt(Vx * Vx + Vy * Vy) / N_sum : 1.0;
-        s->side_p[e] = NN > 0 ? (Vx * Ux + Vy * Uy) / NN : 0.0;
-        s->side_q[e] = NN > 0 ? (Ux * Ux + Uy * Uy) / NN : 0.0;
+        s->side_a[e] = 1.0, s->side_p[e] = s->side_q[e] = 0.0;
+        if (N_sum > 0) {
+            s->side_a[e] = sqrt(Vx * Vx + Vy * Vy) / N_sum;
+            s->side_p[e] = (Vx * Ux + Vy * Uy) / (N_sum * N_sum);
+            s->side_q[e] = (Ux * Ux + Uy * Uy) / (N_sum * N_sum);
+        }
     }
     s->hook_load = T;
 }
