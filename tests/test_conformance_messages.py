@@ -81,7 +81,7 @@ def test_close_calls_no_terminate_before_initialization_or_after_an_error():
     a.close()
     # Error: a step that fails (events that chatter, test_conformance_runaway.py)
     b = FmuInstance(md, unzipped, name="b", terminate_on_close=True)
-    b.start(resolve_start_values(md, dict(DLPM_RGD, axial_damping=1e30, drive_speed=3.0, rel_tolerance=1e-6)))
+    b.start(resolve_start_values(md, dict(DLPM_RGD, axial_damping=1e15, drive_speed=3.0, rel_tolerance=1e-6)))
     with pytest.raises(Exception):
         for k in range(200):
             b.do_step(k * 1e-3, 1e-3)

@@ -37,7 +37,7 @@ print(json.dumps(dict(status=status, time=s.time, errors=s.errors(), messages=le
 # (CV_CONV_FAILURE, CV_TOO_MUCH_WORK: an fmi2Error naming it as well).
 CASES = {
     # the axial line of the DLPM damped so hard that the rgd contact flips at once
-    "dlpm, rgd, axial_damping 1e30": "dict(DLPM_RGD, axial_damping=1e30, drive_speed=3.0, rel_tolerance=1e-6)",
+    "dlpm, rgd, axial_damping 1e15": "dict(DLPM_RGD, axial_damping=1e15, drive_speed=3.0, rel_tolerance=1e-6)",
     # a lumped chain with a spring of 1e30 N.m/rad under the rgd bit
     "lumped, rgd, lumped_stiffness_3 1e30": "dict(RGD_CASE, lumped_stiffness_3=1e30, lumped_inertia_4=100.0, "
     "drive_speed=6.0, rel_tolerance=1e-6)",

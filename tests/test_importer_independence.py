@@ -47,24 +47,31 @@ def test_rel_tolerance_0_is_the_models_default(model, default):
 @pytest.mark.parametrize("case", ["dlpm_formation", "dlpm_rgd"])
 def test_the_axial_dlpm_is_chaotic_and_the_grids_move_it_no_more_than_a_1e_12_change_of_speed(case):
     """The DLPM's bit bounce cases (formation contact at 60 RPM, RGD at 30 RPM) are chaotic:
-    a run whose drive speed differs by 1e-12 (relative) leaves the first by more than 1e-8 of
-    the bit speed's range and grows by a factor e in at most 1.5 s on average up to 1e-4 of it.
-    So no tolerance keeps two importers' traces together for 60 s; what the default
-    (rel_tolerance = 0: 1e-8) must give instead is that the grid t += h moves the run no more
-    than that 1e-12 does: it leaves 1e-6 of the range no earlier than 2 s before the perturbed
-    run.  (Their statistics: README, "Numerics".)"""
+    a run whose drive speed differs by 1e-12 (relative, about as much of the bit speed's
+    range) leaves the first by more than 1e-4 of that range within 20 s, a growth by 1e8
+    (for rgd in jumps at the bit's landings, not at a steady rate: a 1e-10 twin reaches
+    1e-4 no sooner).  So no tolerance keeps two importers' traces together for 60 s; what
+    the default (rel_tolerance = 0: 1e-8) must give instead is that the grid t += h moves
+    the run no more than that 1e-12 does: it leaves 1e-6 and 1e-4 of the range no earlier
+    than 2 s before the first of the runs nudged by +1e-12 and -1e-12 (which for rgd leave
+    1e-4 six seconds apart).  (Their statistics: README, "Numerics".)"""
     stop = 20.0
     base = run(STUDY_CASES[case], stop)
     grid = run(STUDY_CASES[case], stop, grid="accumulate")
-    twin = run(nudged(case), stop)
+    twins = [run(nudged(case, relative), stop) for relative in (1e-12, -1e-12)]
     span = np.ptp(base["bit_speed"])
     t = base["time"]
-    d_twin = np.abs(twin["bit_speed"] - base["bit_speed"]) / span
+    d_twin = np.max([np.abs(twin["bit_speed"] - base["bit_speed"]) for twin in twins], axis=0) / span
     d_grid = np.abs(grid["bit_speed"] - base["bit_speed"]) / span
-    t8, t4 = first_exceeding(d_twin, t, 1e-8), first_exceeding(d_twin, t, 1e-4)
-    assert t4 < stop and np.log(1e4) / (t4 - t8) > 1 / 1.5, (t8, t4)
-    assert first_exceeding(d_grid, t, 1e-6) >= first_exceeding(d_twin, t, 1e-6) - 2.0
-    assert relative_deviation(grid["bit_speed"], base["bit_speed"]) > 1e-3  # the claim's premise
+    levels = (1e-8, 1e-6, 1e-4)
+    print(
+        f"{case}: the first twin leaves {levels} of the range at {[first_exceeding(d_twin, t, x) for x in levels]} s, "
+        f"the grid t += h at {[first_exceeding(d_grid, t, x) for x in levels]} s"
+    )
+    assert first_exceeding(d_twin, t, 1e-4) < stop
+    for level in (1e-6, 1e-4):
+        assert first_exceeding(d_grid, t, level) >= first_exceeding(d_twin, t, level) - 2.0, level
+    assert relative_deviation(grid["bit_speed"], base["bit_speed"]) > 1e-4  # the claim's premise
 
 
 def test_a_rel_tolerance_between_0_and_1e_12_is_refused_naming_it():

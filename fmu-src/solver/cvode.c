@@ -57,6 +57,18 @@ struct Solver {
     const double *nordsieck[MAX_NORDSIECK]; /* data of zn[0..q] */
     N_Vector capture_x[MAX_NORDSIECK];
     double capture_c[MAX_NORDSIECK];
+    /* Roots that start at exactly zero.  CVODE sets a root function that is zero at
+     * a (re)start aside and takes it up again once it is not, from that value: a
+     * function that leaves zero in its direction is never reported (a bit stuck
+     * under no torque and no static limit would then hold any torque that comes).
+     * The wrapper watches such functions and reports the time they leave zero. */
+    int *root_dir;        /* the directions set (0: either) */
+    int *leaving_zero;    /* 1: zero at the restart and since */
+    int watching;         /* any leaving_zero */
+    int *missed_info;     /* the root info of a root the wrapper found (nroots), CVODE's (nroots) */
+    int missed;           /* the last root return was the wrapper's */
+    double t_last_return; /* where the last solver_step returned (or the restart) */
+    double *g, *y_probe;  /* nroots and n values */
 };
 
 static void read_counters(Solver *s, long c[5])
@@ -415,6 +427,94 @@ static int check(Solver *s, int flag, const char *call)
     return 1;
 }
 
+static int eval_roots(Solver *s, double t, const double *y)
+{
+    if (!s->config.roots(t, y, s->g, s->config.roots_user ? s->config.roots_user : s->config.user)) return 0;
+    instance_log(s->inst, fmi2Error, LOG_STATUS_ERROR, "CVODE: the root functions failed at t = %.17g", t);
+    return 1;
+}
+
+/* at a (re)start (t0, y0): watch the root functions that are exactly zero */
+static int watch_zero_roots(Solver *s, double t0, const double *y0)
+{
+    int i;
+    s->watching = 0;
+    s->missed = 0;
+    s->t_last_return = t0;
+    if (eval_roots(s, t0, y0)) return 1;
+    for (i = 0; i < s->config.nroots; i++) {
+        s->leaving_zero[i] = s->g[i] == 0.0;
+        s->watching |= s->leaving_zero[i];
+    }
+    return 0;
+}
+
+/* 1 if a watched function in s->g has left zero in its direction (info: which,
+ * +1 rising / -1 falling); stop watching those that left against it (CVODE has
+ * taken them up) when forget is set */
+static int left_zero(Solver *s, int *info, int forget)
+{
+    int i, any = 0;
+    for (i = 0; i < s->config.nroots; i++) {
+        double g = s->g[i];
+        info[i] = 0;
+        if (!s->leaving_zero[i] || g == 0.0) continue;
+        if (s->root_dir[i] == 0 || s->root_dir[i] * g > 0) {
+            info[i] = g > 0 ? 1 : -1;
+            any = 1;
+        } else if (forget) {
+            s->leaving_zero[i] = 0;
+        }
+    }
+    return any;
+}
+
+/* CVODE's own roots at the time the wrapper found one: both are reported */
+static int merge_cvode_roots(Solver *s)
+{
+    int i, n = s->config.nroots, *cvode_info = s->missed_info + n;
+    if (check(s, CVodeGetRootInfo(s->cvode, cvode_info), "CVodeGetRootInfo")) return 1;
+    for (i = 0; i < n; i++)
+        if (!s->missed_info[i]) s->missed_info[i] = cvode_info[i];
+    return 0;
+}
+
+/* After a step that returned at (t, y): a watched function that has left zero in
+ * its direction is a root, at the first time it is off zero (bisection on the last
+ * step's dense output, to CVODE's own root tolerance).  Returns 1 with that time
+ * and state in (t, y) and its info in missed_info, 0 if none, -1 on failure. */
+static int find_root_leaving_zero(Solver *s, double *t, double *y)
+{
+    double lo = s->t_last_return, hi = *t, tn = 0, hu = 0, tol;
+    int i, still = 0;
+    if (eval_roots(s, hi, y)) return -1;
+    if (!left_zero(s, s->missed_info, 1)) {
+        for (i = 0; i < s->config.nroots; i++) still |= s->leaving_zero[i];
+        s->watching = still;
+        return 0;
+    }
+    CVodeGetCurrentTime(s->cvode, &tn);
+    CVodeGetLastStep(s->cvode, &hu);
+    tol = 100 * DBL_EPSILON * (fabs(tn) + fabs(hu));
+    memcpy(s->y_probe, y, (size_t)s->config.n * sizeof(double));
+    while (hi - lo > tol) {
+        double mid = 0.5 * (lo + hi);
+        if (mid <= lo || mid >= hi) break;
+        if (solver_state_at(s, mid, y) || eval_roots(s, mid, y)) return -1;
+        if (left_zero(s, s->missed_info, 0)) {
+            hi = mid;
+            memcpy(s->y_probe, y, (size_t)s->config.n * sizeof(double));
+        } else {
+            lo = mid;
+        }
+    }
+    memcpy(y, s->y_probe, (size_t)s->config.n * sizeof(double));
+    if (eval_roots(s, hi, y)) return -1;
+    left_zero(s, s->missed_info, 0);
+    *t = hi;
+    return 1;
+}
+
 Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, const double *y0)
 {
     Solver *s = (Solver *)calloc(1, sizeof *s);
@@ -430,6 +530,15 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     s->dky_storage->owner = s;
     s->scratch = (double *)malloc((size_t)config->n * sizeof(double));
     if (!s->scratch) goto failed;
+    if (config->nroots > 0) {
+        size_t m = (size_t)config->nroots;
+        s->root_dir = (int *)calloc(m, sizeof(int));
+        s->leaving_zero = (int *)calloc(m, sizeof(int));
+        s->missed_info = (int *)calloc(2 * m, sizeof(int)); /* and CVODE's, to merge */
+        s->g = (double *)malloc(m * sizeof(double));
+        s->y_probe = (double *)malloc((size_t)config->n * sizeof(double));
+        if (!s->root_dir || !s->leaving_zero || !s->missed_info || !s->g || !s->y_probe) goto failed;
+    }
     s->dky = N_VMake_Serial(config->n, s->dky_storage->data, s->context);
     if (!s->y || !s->atol || !s->dky) goto failed;
     /* fused vector operations: one loop per linear combination instead of a chain of
@@ -481,6 +590,7 @@ Solver *solver_create(Instance *inst, const SolverConfig *config, double t0, con
     if (config->nroots > 0) {
         if (check(s, CVodeRootInit(s->cvode, config->nroots, roots_adapter), "CVodeRootInit")) goto failed;
         if (check(s, CVodeSetNoInactiveRootWarn(s->cvode), "CVodeSetNoInactiveRootWarn")) goto failed;
+        if (watch_zero_roots(s, t0, y0)) goto failed;
     }
     return s;
 failed:
@@ -502,6 +612,11 @@ void solver_free(Solver *s)
     if (s->context) SUNContext_Free(&s->context);
     free(s->dky_storage);
     free(s->scratch);
+    free(s->root_dir);
+    free(s->leaving_zero);
+    free(s->missed_info);
+    free(s->g);
+    free(s->y_probe);
     free(s);
 }
 
@@ -516,11 +631,13 @@ int solver_reinit(Solver *s, double t0, const double *y0)
     s->nordsieck_q = 0;
     s->capture_pending = 0;
     memcpy(DATA(s->y), y0, (size_t)s->config.n * sizeof(double));
-    return check(s, CVodeReInit(s->cvode, t0, s->y), "CVodeReInit");
+    if (check(s, CVodeReInit(s->cvode, t0, s->y), "CVodeReInit")) return 1;
+    return s->config.nroots > 0 ? watch_zero_roots(s, t0, y0) : 0;
 }
 
 int solver_set_root_directions(Solver *s, int *directions)
 {
+    if (s->root_dir) memcpy(s->root_dir, directions, (size_t)s->config.nroots * sizeof(int));
     return check(s, CVodeSetRootDirection(s->cvode, directions), "CVodeSetRootDirection");
 }
 
@@ -561,13 +678,28 @@ int solver_step(Solver *s, double t_toward, double *t_reached, double *y, int *r
     s->capture_pending = 0;
     flag = CVode(s->cvode, t_toward, s->y, &t, CV_ONE_STEP);
     if (check(s, flag, "CVode")) return 1;
-    *t_reached = t;
     *root = flag == CV_ROOT_RETURN;
     memcpy(y, DATA(s->y), (size_t)s->config.n * sizeof(double));
+    s->missed = 0;
+    if (s->watching) {
+        double t_cvode = t;
+        int found = find_root_leaving_zero(s, &t, y);
+        if (found < 0) return 1;
+        if (found && *root && t == t_cvode && merge_cvode_roots(s)) return 1;
+        if (found) s->missed = *root = 1;
+    }
+    *t_reached = s->t_last_return = t;
     return 0;
 }
 
-int solver_root_info(Solver *s, int *info) { return check(s, CVodeGetRootInfo(s->cvode, info), "CVodeGetRootInfo"); }
+int solver_root_info(Solver *s, int *info)
+{
+    if (s->missed) {
+        memcpy(info, s->missed_info, (size_t)s->config.nroots * sizeof(int));
+        return 0;
+    }
+    return check(s, CVodeGetRootInfo(s->cvode, info), "CVodeGetRootInfo");
+}
 
 int solver_state_at(Solver *s, double t, double *y)
 {

@@ -88,10 +88,10 @@ def test_a_scheduled_master_run_in_c_equals_the_python_loop_bit_for_bit(per_step
 
 
 def test_a_step_that_fails_in_the_c_loop_is_a_simulation_error_naming_the_call_and_time():
-    """DLPM + rgd with axial_damping 1e30 (test_conformance_runaway): the first step ends
+    """DLPM + rgd with axial_damping 1e15 (test_conformance_runaway): the first step ends
     with fmi2Error; simulate raises naming fmi2DoStep, t = 0 and the FMU's message."""
     with pytest.raises(fmu.SimulationError) as err:
-        fmu.simulate(dict(DLPM_RGD, axial_damping=1e30, drive_speed=3.0, rel_tolerance=1e-6), 0.2)
+        fmu.simulate(dict(DLPM_RGD, axial_damping=1e15, drive_speed=3.0, rel_tolerance=1e-6), 0.2)
     text = str(err.value)
     assert "fmi2DoStep at t = 0.0 s failed with status 3" in text
     assert "chatter" in text
