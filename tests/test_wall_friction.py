@@ -414,6 +414,27 @@ def test_off_bottom_stick_slip_matches_the_finite_difference_reference():
     assert abs(got[50][2] - want[2]) > 2 * abs(spread - want[2])
 
 
+def test_a_bit_off_bottom_integrated_exactly_agrees_with_cvode():
+    """Off bottom (no WOB) the bit carries no torque, and the DLPM integrates it exactly
+    under the arriving wave (linear between the lowest wall node's grid times) instead
+    of with CVODE.  The same J-well rotated off bottom with a WOB of 1e-9 N (a torque of
+    1e-10 N.m at most) takes CVODE: at rel_tolerance 1e-12 the two agree within 1e-9 of
+    the bit speed's and the surface torque's range over 20 s, through the break-free at
+    11.6 s and the string's stick-slip after it.  (At CVODE's default 1e-10 they differ
+    by 2.2e-8: CVODE's own error.)"""
+    params = dict(J_WELL, wall_friction=0.3, drive_speed=1.0, outputs=["bit_speed", "surface_torque"])
+    exact = run(stop=20.0, wob_setpoint=0.0, **params)
+    cvode = run(stop=20.0, wob_setpoint=1e-9, rel_tolerance=1e-12, **params)
+    moved = exact["time"][np.argmax(exact["bit_speed"] != 0)]
+    deviation = {
+        name: np.max(np.abs(exact[name] - cvode[name])) / np.ptp(cvode[name])
+        for name in ("bit_speed", "surface_torque")
+    }
+    print(f"the bit first turns at {moved:.3f} s; exact against CVODE, relative to the range: {deviation}")
+    assert 10.0 < moved < 13.0 and np.ptp(cvode["bit_speed"]) > 0.5
+    assert deviation["bit_speed"] < 1e-9 and deviation["surface_torque"] < 1e-9
+
+
 @pytest.mark.parametrize("law", ["imposed_wob", "formation_contact", "rgd"])
 def test_wall_friction_runs_with_every_bit_law(law):
     """Drilling on bottom in the J-well with each bit law (the axial laws with the

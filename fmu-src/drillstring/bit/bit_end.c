@@ -54,6 +54,11 @@ BitLoad bit_end_load(BitEnd *b, double t, const double *y)
     return L;
 }
 
+int bit_end_carries_no_torque(const BitEnd *b)
+{
+    return !b->axial && !b->law->holds_torque && (b->rock.wob0 == 0 || b->friction_law == &NO_FRICTION_LAW);
+}
+
 double bit_end_static_torque(const BitEnd *b, const BitLoad *L)
 {
     if (b->law->holds_torque) return b->law->torque(&b->rock, b->contact, L);

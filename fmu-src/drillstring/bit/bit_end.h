@@ -75,6 +75,9 @@ static inline double bit_end_velocity(const BitEnd *b, const double *y) { return
 
 /* what the law sees at (t, y) in the present modes, WOB included */
 BitLoad bit_end_load(BitEnd *b, double t, const double *y);
+/* the bit's torque is 0 whatever its speed: not axial, and no WOB or no friction law
+ * (every friction law's torque is the WOB times a factor) */
+int bit_end_carries_no_torque(const BitEnd *b);
 /* the largest torque the bit holds at rest */
 double bit_end_static_torque(const BitEnd *b, const BitLoad *L);
 /* torque on bit in the present mode (stuck: what is applied) */

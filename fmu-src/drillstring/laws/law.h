@@ -84,6 +84,8 @@ typedef struct {
     double (*depth_of_cut)(const BitRock *b, Contact mode, const BitLoad *L);
 } BitRockLawOps;
 
+/* Every friction law's torque is the WOB times a factor (bit_end_carries_no_torque
+ * relies on it). */
 typedef struct {
     const char *name;
     int has_stick; /* a static friction to overcome: the bit sticks (Karnopp) */

@@ -22,7 +22,8 @@
  * than the shortest delay, so the forcing is always known; the bit end
  * (bit/bit_end.h) gives the bit's torque, roots and events.  Stuck in speed mode
  * without the axial line nothing moves: the state is held exactly without CVODE
- * and the break-away found on the arriving wave. */
+ * and the break-away found on the arriving wave; off bottom with wall nodes the
+ * bit's ODE is linear and solved exactly (free_exact). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -141,11 +142,27 @@ static void hold_stuck(Dlpm *m, double t, const double *y)
     integrator_hold(&m->loop, t, y);
 }
 
+/* Off bottom in speed mode without the axial line, the bit carries no torque, so
+ * Jb w' = Zb (2 a - w) - Cb w - mud is linear; with wall nodes the arriving wave a
+ * is linear between the lowest node's grid times, and the bit is integrated exactly
+ * without CVODE.  It has no stick phase (its static limit is 0): no roots either. */
+static int free_exact(const Dlpm *m)
+{
+    return m->bit.mode != MODE_STICK && !m->torque_mode && !m->axial && m->wall && bit_end_carries_no_torque(&m->bit);
+}
+
+/* from (t, y) in the present mode: held stuck, integrated exactly, or CVODE */
 static int enter_mode(Dlpm *m, double t, const double *y)
 {
-    if (!exact_stick(m)) return integrator_restart(&m->loop, t, y);
-    hold_stuck(m, t, y);
-    return 0;
+    if (exact_stick(m)) {
+        hold_stuck(m, t, y);
+        return 0;
+    }
+    if (free_exact(m)) {
+        integrator_hold(&m->loop, t, y);
+        return 0;
+    }
+    return integrator_restart(&m->loop, t, y);
 }
 
 static int push_depth(Dlpm *m, double s, const double *y)
@@ -235,9 +252,8 @@ static double find_break_away(Dlpm *m, const double *y, double ta, double tb)
 }
 
 /* Stuck in speed mode: the bit at rest sends back -(what arrives) until it breaks away. */
-static int advance_stuck(void *model, double t_to, double t_end)
+static int advance_stuck(Dlpm *m, double t_to, double t_end)
 {
-    Dlpm *m = (Dlpm *)model;
     const double *y = m->loop.y_held;
     double t_break = find_break_away(m, y, m->loop.t_held, t_to), t_next = fmin(t_break, t_to);
     while (wave_next_time(&m->tor.B) <= t_next) {
@@ -251,7 +267,51 @@ static int advance_stuck(void *model, double t_to, double t_end)
     return enter_mode(m, t_break, y);
 }
 
-static const IntegratorHooks LINE_HOOKS = {record, handle_root, mode_settings, stop_time, advance_stuck};
+/* The free bit over dt under an arriving wave linear from a0 to a1, exactly: with
+ * lambda = (Zb + Cb)/Jb and the forcing f = (2 Zb a - mud)/Jb linear at slope q,
+ * w = p + (w0 - p0) exp(-lambda s), p = (f - q/lambda)/lambda the particular solution. */
+static void free_bit_step(const Dlpm *m, double *y, double dt, double a0, double a1)
+{
+    double lambda = (m->tor.Zb + m->Cb) / m->Jb;
+    double f0 = (2 * m->tor.Zb * a0 - m->held.mud_torque) / m->Jb,
+           f1 = (2 * m->tor.Zb * a1 - m->held.mud_torque) / m->Jb;
+    double shift = (f1 - f0) / (dt * lambda), p0 = (f0 - shift) / lambda, p1 = (f1 - shift) / lambda;
+    double decayed = -expm1(-lambda * dt), c = y[W_BIT] - p0;
+    y[THETA_BIT] += 0.5 * (p0 + p1) * dt + c * decayed / lambda;
+    y[W_BIT] = p1 + c * (1 - decayed);
+}
+
+/* The free bit from the hold's end to t_to: piece by piece between the arriving
+ * wave's corners, sending its wave up and recording its depth at their grid times. */
+static int advance_free(Dlpm *m, double t_to, double t_end)
+{
+    double *y = m->loop.y_held, t = m->loop.t_held, a0 = line_wave_in_bit(&m->tor, t);
+    while (t < t_to) {
+        double s = wave_next_time(&m->tor.B), d = depth_record_next_time(&m->bit.depth), t1, a1;
+        t1 = fmin(fmin(t_to, s), line_bit_corner_after(&m->tor, t));
+        if (d > t) t1 = fmin(t1, d);
+        a1 = line_wave_in_bit(&m->tor, t1);
+        if (!isfinite(a1)) {
+            instance_log(m->inst, fmi2Error, LOG_STATUS_ERROR,
+                         "dlpm: the wave arriving at the bit is not known at t = %.9g s", t1);
+            return 1;
+        }
+        free_bit_step(m, y, t1 - t, a0, a1);
+        t = t1, a0 = a1;
+        if (t == s && wave_push_next(&m->tor.B, y[W_BIT] - a1)) return 1;
+        if (t <= t_end && t == depth_record_next_time(&m->bit.depth) && push_depth(m, t, y)) return 1;
+    }
+    integrator_hold_until(&m->loop, t);
+    return record_depth(m, fmin(t, t_end));
+}
+
+static int advance_held(void *model, double t_to, double t_end)
+{
+    Dlpm *m = (Dlpm *)model;
+    return m->bit.mode == MODE_STICK ? advance_stuck(m, t_to, t_end) : advance_free(m, t_to, t_end);
+}
+
+static const IntegratorHooks LINE_HOOKS = {record, handle_root, mode_settings, stop_time, advance_held};
 
 /* ---- stepping --------------------------------------------------------------------- */
 
@@ -713,7 +773,7 @@ static int dlpm_create(Instance *inst, void **model)
     config.roots_user = &m->bit;
     /* a communication point on a wave sample time reuses that sample's dense output */
     if (integrator_init(&m->loop, inst, "dlpm", &config, t0, m->y, &LINE_HOOKS, m, 1e-12)) return 1;
-    if (exact_stick(m)) hold_stuck(m, t0, m->y);
+    if ((exact_stick(m) || free_exact(m)) && enter_mode(m, t0, m->y)) return 1;
 
     compute_frequencies(m, inst);
     if (!m->torque_mode && V(inst, drive_speed) != m->held.drive_speed) {

@@ -70,6 +70,8 @@ double line_wave_in_bit(Line *l, double t)
     return l->Tpc * wave_at(&l->A, t - l->tau_p - l->tau_c) + l->Rc * wave_at(&l->B, t - 2 * l->tau_c);
 }
 
+double line_bit_corner_after(const Line *l, double t) { return wall_nodes_bit_corner_after(l->nodes, t); }
+
 double line_wave_in_top(Line *l, double t)
 {
     if (l->nodes) return wall_nodes_wave_in_top(l->nodes, &l->A, &l->B, t);

@@ -39,6 +39,9 @@ double line_bit_known_until(const Line *l, double dt);
 void line_truncate_after(Line *l, double t);
 /* the down-going wave arriving at the bit, the up-going wave arriving at the top at t */
 double line_wave_in_bit(Line *l, double t);
+/* a line with wall nodes: the wave arriving at the bit is linear between the lowest
+ * node's grid times; the first of them after t */
+double line_bit_corner_after(const Line *l, double t);
 double line_wave_in_top(Line *l, double t);
 /* a step of the held top speed at t from v_before to v_after: an exact jump in the wave leaving the top */
 int line_jump_top(Line *l, double t, double v_before, double v_after);

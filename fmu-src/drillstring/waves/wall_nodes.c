@@ -351,6 +351,13 @@ double wall_nodes_wave_in_bit(WallNodes *nodes, WaveHistory *A, WaveHistory *B, 
     return ring_at(nodes, nodes->a, nodes->n - 1, s);
 }
 
+double wall_nodes_bit_corner_after(const WallNodes *nodes, double t)
+{
+    double delay = nodes->segment[nodes->n].delay;
+    double corner = nodes->t0 + (floor((t - delay - nodes->t0) / nodes->h) + 1) * nodes->h + delay;
+    return corner > t ? corner : corner + nodes->h;
+}
+
 double wall_nodes_wave_in_top(WallNodes *nodes, WaveHistory *A, WaveHistory *B, double t)
 {
     double s = t - nodes->segment[0].delay;

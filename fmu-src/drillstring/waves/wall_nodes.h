@@ -84,6 +84,9 @@ double wall_nodes_steady(WallNodes *nodes, double speed, double T_bit, double ot
 /* what arrives at the bit from the lowest node at t (NaN if not yet computable) */
 double wall_nodes_wave_in_bit(WallNodes *nodes, WaveHistory *A, WaveHistory *B, double t);
 double wall_nodes_wave_in_top(WallNodes *nodes, WaveHistory *A, WaveHistory *B, double t);
+/* the first time after t at which what arrives at the bit turns: it is linear between
+ * the lowest node's grid times */
+double wall_nodes_bit_corner_after(const WallNodes *nodes, double t);
 /* the latest time at which the bit's arriving wave is known, given the waves
  * that left the top up to A's last sample */
 double wall_nodes_bit_known_until(const WallNodes *nodes, const WaveHistory *A);
