@@ -267,18 +267,23 @@ static int advance_stuck(Dlpm *m, double t_to, double t_end)
     return enter_mode(m, t_break, y);
 }
 
-/* The free bit over dt under an arriving wave linear from a0 to a1, exactly: with
- * lambda = (Zb + Cb)/Jb and the forcing f = (2 Zb a - mud)/Jb linear at slope q,
- * w = p + (w0 - p0) exp(-lambda s), p = (f - q/lambda)/lambda the particular solution. */
+/* The free bit over dt under an arriving wave linear from a0 to a1, exactly.  With
+ * the lag Jb / (Zb + Cb) it follows w' = (g - w) / lag, g = (2 Zb a - mud)/(Zb + Cb)
+ * the speed the forcing would settle it at, linear from g0 to g1; written as the
+ * response to the start (w0 - g0), the level g0 and the ramp g1 - g0, so that every
+ * term is as large as what it adds (no large particular solutions cancelling). */
 static void free_bit_step(const Dlpm *m, double *y, double dt, double a0, double a1)
 {
-    double lambda = (m->tor.Zb + m->Cb) / m->Jb;
-    double f0 = (2 * m->tor.Zb * a0 - m->held.mud_torque) / m->Jb,
-           f1 = (2 * m->tor.Zb * a1 - m->held.mud_torque) / m->Jb;
-    double shift = (f1 - f0) / (dt * lambda), p0 = (f0 - shift) / lambda, p1 = (f1 - shift) / lambda;
-    double decayed = -expm1(-lambda * dt), c = y[W_BIT] - p0;
-    y[THETA_BIT] += 0.5 * (p0 + p1) * dt + c * decayed / lambda;
-    y[W_BIT] = p1 + c * (1 - decayed);
+    double impedance = m->tor.Zb + m->Cb, lag = m->Jb / impedance, x = dt / lag;
+    double g0 = (2 * m->tor.Zb * a0 - m->held.mud_torque) / impedance;
+    double ramp = 2 * m->tor.Zb * (a1 - a0) / impedance, start = y[W_BIT] - g0;
+    double decayed = -expm1(-x); /* 1 - exp(-x) */
+    /* the ramp's response at dt, and its integral over dt divided by dt: their
+     * series where the closed forms cancel (and x * x could underflow) */
+    double ramp_speed = x < 1e-3 ? x * (0.5 - x * (1.0 / 6 - x / 24)) : 1 - decayed / x;
+    double ramp_angle = x < 1e-3 ? x * (1.0 / 6 - x * (1.0 / 24 - x / 120)) : 0.5 - (x - decayed) / (x * x);
+    y[THETA_BIT] += g0 * dt + start * lag * decayed + ramp * dt * ramp_angle;
+    y[W_BIT] = g0 + start * (1 - decayed) + ramp * ramp_speed;
 }
 
 /* The free bit from the hold's end to t_to: piece by piece between the arriving
