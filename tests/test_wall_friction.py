@@ -435,6 +435,33 @@ def test_a_bit_off_bottom_integrated_exactly_agrees_with_cvode():
     assert deviation["bit_speed"] < 1e-9 and deviation["surface_torque"] < 1e-9
 
 
+def test_a_wob_set_on_a_bit_that_turned_freely_brakes_it_the_way_it_turns():
+    """The exact free bit has no Karnopp events: a mud torque of 300 N.m turns it
+    backwards from rest at once, and the twist later turns it forwards.  A WOB of 50 kN
+    set at 15 s hands it back to CVODE and the bit's friction: it must oppose the bit's
+    motion (TOB w >= 0) and stop it.  Taken over with the direction it broke away in, the
+    bit was driven forwards by its friction (TOB -3.9 kN.m at 1.3 rad/s, up to 9.9
+    rad/s)."""
+    r = run(
+        stop=20.0,
+        outputs=["bit_speed", "tob"],
+        inputs=lambda t: {"wob_setpoint": 0.0 if t < 15.0 else 50e3},
+        **J_WELL,
+        wall_friction=0.3,
+        drive_speed=1.0,
+        mud_torque=300.0,
+        wob_setpoint=0.0,
+    )
+    before, after = r["time"] < 15.0, r["time"] > 15.0
+    w, tob = r["bit_speed"][after], r["tob"][after]
+    print(
+        f"before 15 s the bit turned between {r['bit_speed'][before].min():.4f} and {r['bit_speed'][before].max():.3f}"
+    )
+    print(f"after: TOB {tob.min():.0f} to {tob.max():.0f} N.m, bit speed {w.min():.3f} to {w.max():.3f} rad/s")
+    assert r["bit_speed"][before].min() < 0 < 1.0 < r["bit_speed"][before].max()
+    assert np.all(tob * w >= 0) and w.max() <= r["bit_speed"][before][-1] and w[-1] == 0
+
+
 @pytest.mark.parametrize("law", ["imposed_wob", "formation_contact", "rgd"])
 def test_wall_friction_runs_with_every_bit_law(law):
     """Drilling on bottom in the J-well with each bit law (the axial laws with the

@@ -218,6 +218,21 @@ void bit_end_start(BitEnd *b, double t, const double *y, int at_rest)
     if (b->has_stick && b->mode == MODE_FREE) bit_end_settle(b, t, y);
 }
 
+void bit_end_resume_events(BitEnd *b, double t, double *y)
+{
+    BitMode mode = b->mode;
+    int dir = b->dir;
+    if (!b->has_stick) return;
+    if (fabs(y[b->iw]) >= b->friction.band) {
+        b->mode = MODE_SLIP;
+        b->dir = y[b->iw] > 0 ? 1 : -1;
+    } else {
+        y[b->iw] = 0.0;
+        bit_end_settle(b, t, y);
+    }
+    log_changes(b, t, y, mode, dir, b->contact);
+}
+
 void bit_end_restart(BitEnd *b, double t, const double *y)
 {
     if (b->axial) {

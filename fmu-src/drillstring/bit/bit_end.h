@@ -105,6 +105,10 @@ void bit_end_break_away(BitEnd *b, double t, const double *y);
 /* the first state (t, y), at rest or in steady drilling (contact set by
  * bit_end_steady): contact and stick decided from it */
 void bit_end_start(BitEnd *b, double t, const double *y, int at_rest);
+/* a bit that moved without its Karnopp events (it carried no torque) takes them up
+ * again at (t, y): sliding the way it turns outside the band, settled inside it (its
+ * speed zeroed, as at a band root) */
+void bit_end_resume_events(BitEnd *b, double t, double *y);
 /* a restart at (t, y): contact and stick decided afresh from the state */
 void bit_end_restart(BitEnd *b, double t, const double *y);
 /* how far the solver may go from (ts, y): the law's delayed reads stay within the record (HUGE_VAL: no limit) */

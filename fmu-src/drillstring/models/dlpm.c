@@ -414,9 +414,12 @@ static int dlpm_step(Instance *inst, void *model, double t_end)
     integrator_begin_step(&m->loop, t_end - m->t_comm);
 
     if (inst->inputs_changed && rhs_inputs_changed(m, inst)) {
+        int was_free = m->loop.holding && m->bit.mode != MODE_STICK;
         /* what the solver computed past t_comm assumed the old inputs */
         if (record_depth(m, t)) return 1;
         take_inputs(m, inst);
+        /* off the exact free path (a WOB now): the bit may have turned round meanwhile */
+        if (was_free && !free_exact(m)) bit_end_resume_events(&m->bit, t, m->y);
         if (restart_at_comm_point(m)) return 1;
     } else if (record_depth(m, fmin(integrator_known_time(&m->loop), t_end))) {
         return 1;
