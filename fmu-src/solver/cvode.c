@@ -341,10 +341,12 @@ static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *data)
     return s->config.rhs(t, DATA(y), DATA(ydot), s->config.user);
 }
 
+static void *roots_user(const Solver *s) { return s->config.roots_user ? s->config.roots_user : s->config.user; }
+
 static int roots_adapter(realtype t, N_Vector y, realtype *g, void *data)
 {
     Solver *s = (Solver *)data;
-    return s->config.roots(t, DATA(y), g, s->config.roots_user ? s->config.roots_user : s->config.user);
+    return s->config.roots(t, DATA(y), g, roots_user(s));
 }
 
 /* ---- SOLVER_BDF_USER: a SUNLinearSolver that hands CVODE's Newton systems to the
@@ -429,7 +431,7 @@ static int check(Solver *s, int flag, const char *call)
 
 static int eval_roots(Solver *s, double t, const double *y)
 {
-    if (!s->config.roots(t, y, s->g, s->config.roots_user ? s->config.roots_user : s->config.user)) return 0;
+    if (!s->config.roots(t, y, s->g, roots_user(s))) return 0;
     instance_log(s->inst, fmi2Error, LOG_STATUS_ERROR, "CVODE: the root functions failed at t = %.17g", t);
     return 1;
 }

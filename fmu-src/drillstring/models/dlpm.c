@@ -291,9 +291,11 @@ static void free_bit_step(const Dlpm *m, double *y, double dt, double a0, double
 static int advance_free(Dlpm *m, double t_to, double t_end)
 {
     double *y = m->loop.y_held, t = m->loop.t_held, a0 = line_wave_in_bit(&m->tor, t);
+    double corner = line_bit_corner_after(&m->tor, t);
     while (t < t_to) {
         double s = wave_next_time(&m->tor.B), d = depth_record_next_time(&m->bit.depth), t1, a1;
-        t1 = fmin(fmin(t_to, s), line_bit_corner_after(&m->tor, t));
+        if (corner <= t) corner = line_bit_corner_after(&m->tor, t);
+        t1 = fmin(fmin(t_to, s), corner);
         if (d > t) t1 = fmin(t1, d);
         a1 = line_wave_in_bit(&m->tor, t1);
         if (!isfinite(a1)) {
@@ -304,7 +306,7 @@ static int advance_free(Dlpm *m, double t_to, double t_end)
         free_bit_step(m, y, t1 - t, a0, a1);
         t = t1, a0 = a1;
         if (t == s && wave_push_next(&m->tor.B, y[W_BIT] - a1)) return 1;
-        if (t <= t_end && t == depth_record_next_time(&m->bit.depth) && push_depth(m, t, y)) return 1;
+        if (t <= t_end && t == d && push_depth(m, t, y)) return 1;
     }
     integrator_hold_until(&m->loop, t);
     return record_depth(m, fmin(t, t_end));

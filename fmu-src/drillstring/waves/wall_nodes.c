@@ -353,8 +353,10 @@ double wall_nodes_wave_in_bit(WallNodes *nodes, WaveHistory *A, WaveHistory *B, 
 
 double wall_nodes_bit_corner_after(const WallNodes *nodes, double t)
 {
-    double delay = nodes->segment[nodes->n].delay;
-    double corner = nodes->t0 + (floor((t - delay - nodes->t0) / nodes->h) + 1) * nodes->h + delay;
+    /* the grid index ring_at reads the lowest node at, one on */
+    double delay = nodes->segment[nodes->n].delay, p = (t - delay - nodes->t0) / nodes->h, corner;
+    if (!index_in_range(p)) return HUGE_VAL;
+    corner = nodes->t0 + (double)(floor_to_index(p) + 1) * nodes->h + delay;
     return corner > t ? corner : corner + nodes->h;
 }
 
