@@ -81,8 +81,10 @@ function(add_fmu NAME TABLE_DIR)
   set_property(GLOBAL PROPERTY FMU_MODEL_SOURCES_${NAME} ${ARGN})
   add_library(${NAME} SHARED ${FMI_LAYER_SOURCES} ${ARGN} "${GEN}/variables.c")
   target_include_directories(${NAME} PRIVATE "${ROOT}/fmu-src" "${GEN}" "${FMI_HEADERS}" "${SUNDIALS_INCLUDE}")
+  # -O3: its vectorised loops take a fifth off the FE model's instructions, 3-4 % off the
+  # others'; without -ffast-math or -march (no FMA) the results are -O2's, bit for bit
   target_compile_options(${NAME} PRIVATE -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter
-                         -fvisibility=hidden -O2)
+                         -fvisibility=hidden -O3)
   target_compile_definitions(${NAME} PRIVATE _POSIX_C_SOURCE=200809L ${PLATFORM_DEFINITIONS})
   set(LIBRARIES "")
   set(LIBRARY_WORDS "")

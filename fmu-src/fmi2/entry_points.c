@@ -246,19 +246,19 @@ static fmi2Status get_values(Instance *inst, const char *fn, const fmi2ValueRefe
                              VariableType t2, double *out)
 {
     size_t k;
+    int computed = 0; /* an output or calculated parameter among vr[] */
     if (bad_state(inst, fn, MASK_GET)) return fmi2Error;
     LOG_CALL(inst, "%s(nvr = %zu)", fn, n);
     if (n > 0 && (!vr || !out)) {
         instance_log(inst, fmi2Error, LOG_STATUS_ERROR, "%s: NULL array argument", fn);
         return fmi2Error;
     }
-    for (k = 0; k < n; k++)
-        if (!lookup(inst, fn, vr[k], t1, t2)) return fmi2Error;
     for (k = 0; k < n; k++) {
-        Causality causality = VARIABLES[variable_index(vr[k])].causality;
-        if ((causality == CAUSALITY_OUTPUT || causality == CAUSALITY_CALCULATEDPARAMETER) && ensure_outputs(inst, fn))
-            return fmi2Error;
+        const VariableInfo *v = lookup(inst, fn, vr[k], t1, t2);
+        if (!v) return fmi2Error;
+        computed |= v->causality == CAUSALITY_OUTPUT || v->causality == CAUSALITY_CALCULATEDPARAMETER;
     }
+    if (computed && ensure_outputs(inst, fn)) return fmi2Error;
     for (k = 0; k < n; k++) {
         if (!(inst->model && inst->ops->lazy_output && inst->ops->lazy_output(inst, inst->model, vr[k], &out[k])))
             out[k] = inst->values[vr[k]];
@@ -347,7 +347,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     Instance *inst = (Instance *)c;                                                                                    \
     size_t k;                                                                                                          \
     fmi2Status s;                                                                                                      \
-    double buf[64] = {0};                                                                                              \
+    double buf[64]; /* get_values fills the m it converts */                                                           \
     for (k = 0; k < nvr; k += 64) {                                                                                    \
         size_t m = nvr - k < 64 ? nvr - k : 64, j;                                                                     \
         s = get_values(inst, fn, vr + k, m, t1, t2, buf);                                                              \

@@ -45,10 +45,8 @@ void instance_log(Instance *inst, fmi2Status status, LogCategory category, const
     char message[1024];
     va_list args;
     char *p;
-    int always = category == LOG_STATUS_ERROR || category == LOG_STATUS_WARNING;
 
-    if (!inst || !inst->logger) return;
-    if (!always && !(inst->logging_on && (inst->log_categories & category))) return;
+    if (!instance_logs(inst, category)) return;
     va_start(args, fmt);
     vsnprintf(message, sizeof message, fmt, args);
     va_end(args);

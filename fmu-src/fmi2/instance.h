@@ -124,6 +124,15 @@ char *instance_find_file(const Instance *inst, const char *text);
 #endif
 
 void instance_log(Instance *inst, fmi2Status status, LogCategory category, const char *fmt, ...) PRINTF_LIKE(4, 5);
+/* whether instance_log passes a message of this category on (errors and warnings
+ * always, when there is a logger): a path taken every step tests it before the
+ * call, whose variadic prologue alone costs more than the test */
+static inline int instance_logs(const Instance *inst, LogCategory category)
+{
+    return inst && inst->logger &&
+           (category == LOG_STATUS_ERROR || category == LOG_STATUS_WARNING ||
+            (inst->logging_on && (inst->log_categories & category)));
+}
 
 /* A parameter check at initialization: when !ok, log the formatted message
  * ("pipe_id = 0.13 m: must be smaller than pipe_od = 0.127 m") as an error of

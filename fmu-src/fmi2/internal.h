@@ -48,7 +48,8 @@
 #define DEFAULT_CATEGORIES (ALL_CATEGORIES & ~(unsigned int)LOG_CALLS)
 
 /* logCalls: every entry point says what it was called with */
-#define LOG_CALL(inst, ...) instance_log(inst, fmi2OK, LOG_CALLS, __VA_ARGS__)
+#define LOG_CALL(inst, ...)                                                                                            \
+    (instance_logs(inst, LOG_CALLS) ? instance_log(inst, fmi2OK, LOG_CALLS, __VA_ARGS__) : (void)0)
 
 /* ---- instance.c ------------------------------------------------------------------- */
 
