@@ -27,7 +27,7 @@ run_wall_bench.py (30 s: the bit breaks free after 10 s), and the FE model of
 fe_bench.py: full order with coupling (its 'full' case: the bending DOFs stay
 at rest), the same with a lateral deflection (its 'full+lateral': all 140 DOF
 integrated, issue 15's "FE full order with coupling") and 12 modes (its
-'reduced 12').  Instruction counts do not depend on load, so --jobs runs go in
+'reduced 12', and with solver = adams its 'reduced 12, adams').  Instruction counts do not depend on load, so --jobs runs go in
 parallel.
 
 --compare OTHER.json prints this run / OTHER per case and flags rises above
@@ -60,7 +60,7 @@ from run_bench import BenchError, build_driver  # noqa: E402
 from run_wall_bench import wall_cases  # noqa: E402
 
 # fe_bench.CASES keys: full order (bending DOFs at rest), with a lateral deflection (all 140 DOF), 12 modes
-FE_CASES = ("full", "full+lateral", "reduced 12")
+FE_CASES = ("full", "full+lateral", "reduced 12", "reduced 12, adams")
 
 
 def cases(args):
@@ -78,13 +78,14 @@ def cases(args):
             "full": "FE full order (140 DOF), coupling on",
             "full+lateral": "FE full order, lateral deflection with coupling (140 DOF integrated)",
             "reduced 12": "FE reduced, 12 modes",
+            "reduced 12, adams": "FE reduced, 12 modes, solver = adams",
         }[key]
         out.append(
             (
                 f"{label}, string A, 100 RPM (fe_bench.py '{key}')",
                 params,
                 [],
-                args.fe_reduced_stop if key == "reduced 12" else args.fe_stop,
+                args.fe_reduced_stop if key.startswith("reduced") else args.fe_stop,
             )
         )
     return out

@@ -10,6 +10,9 @@ into _build/bench/ as run_bench.py does) for
   full+lateral  the same with a lateral initial deflection (lateral_initial_force
                 100 N): all 140 DOF integrated, coupling terms active
   reduced 12    fe_modes = 12
+  reduced 12, adams
+                the same with solver = adams (Adams-Moulton instead of the FE
+                model's BDF: the bit stays far from zero speed here)
 
 and in fmpy (a Python doStep loop), and against a scipy solve_ivp (BDF, analytic
 Jacobian) run of the same linear-plus-bit-law system (the axial and torsional
@@ -51,6 +54,7 @@ VR = {
     "wob_setpoint": 52,
     "drive_speed": 50,
     "fe_modes": 202,
+    "solver": 42,
     "lateral_initial_force": 208,
     "bit_speed": 100,
 }
@@ -70,6 +74,7 @@ CASES = {
     "full": [],
     "full+lateral": [("--real", "lateral_initial_force", 100.0)],
     "reduced 12": [("--int", "fe_modes", 12)],
+    "reduced 12, adams": [("--int", "fe_modes", 12), ("--int", "solver", 2)],
 }
 
 

@@ -78,7 +78,7 @@ def driver_args(var, enums, params):
 
 
 STATISTICS = re.compile(
-    r"CVODE statistics \(\w+, (\d+) states\): (\d+) steps, (\d+) right-hand-side evaluations, "
+    r"CVODE statistics \(\w+, (\d+) states, \w+\): (\d+) steps, (\d+) right-hand-side evaluations, "
     r"(\d+) error test failures, .* (\d+) restarts"
 )
 

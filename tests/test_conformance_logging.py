@@ -22,7 +22,7 @@ from fmu_session import FMU_PATH, Drillstring, expect_error, unzipped_fmu
 CATEGORIES = ["logStatusError", "logStatusWarning", "logEvents", "logSolver", "logCalls"]
 EVENT = re.compile(r"^t = (\S+) s: bit (stick|slip) -> (stick|slip forward|slip backward) ")
 STATISTICS = re.compile(
-    r"CVODE statistics \(dlpm, (\d) states\): (\d+) steps, (\d+) right-hand-side evaluations, "
+    r"CVODE statistics \(dlpm, (\d) states, Adams\): (\d+) steps, (\d+) right-hand-side evaluations, "
     r"(\d+) error test failures, (\d+) nonlinear iterations, (\d+) root-function evaluations, "
     r"(\d+) restarts"
 )

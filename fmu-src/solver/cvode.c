@@ -745,9 +745,10 @@ void solver_log_statistics(Solver *s, const char *model)
     read_counters(s, c);
     for (i = 0; i < 5; i++) c[i] += s->totals[i];
     instance_log(s->inst, fmi2OK, LOG_SOLVER,
-                 "CVODE statistics (%s, %d states): %ld steps, %ld right-hand-side evaluations, %ld error test "
+                 "CVODE statistics (%s, %d states, %s): %ld steps, %ld right-hand-side evaluations, %ld error test "
                  "failures, %ld nonlinear iterations, %ld root-function evaluations, %ld restarts",
-                 model, s->config.n, c[0], c[1], c[2], c[3], c[4], s->restarts);
+                 model, s->config.n, s->config.method == SOLVER_ADAMS ? "Adams" : "BDF", c[0], c[1], c[2], c[3], c[4],
+                 s->restarts);
     if (s->warnings > WARNINGS_LOGGED)
         instance_log(s->inst, fmi2OK, LOG_SOLVER, "CVODE (%s): %ld warnings, the first %d of them logged", model,
                      s->warnings, WARNINGS_LOGGED);

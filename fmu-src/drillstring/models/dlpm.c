@@ -771,7 +771,7 @@ static int dlpm_create(Instance *inst, void **model)
     if (m->axial) atol[m->iu] = atol[m->iv] = 1e-6 * config.rtol;
     config.n = m->n;
     config.nroots = m->bit.nroots;
-    config.method = SOLVER_ADAMS;
+    config.method = model_solver_method(inst, SOLVER_ADAMS, SOLVER_BDF_DENSE);
     config.atol = atol;
     config.max_step = m->delay_min - 4 * m->dt;
     config.max_order = MAX_ORDER;

@@ -773,7 +773,7 @@ static int lumped_create(Instance *inst, void **model)
     if (m->axial) atol[m->iu] = atol[m->iv] = 1e-4 * rtol; /* m, m/s: 0.1 nm at rtol 1e-6 */
     config.n = m->nstates;
     config.nroots = m->bit.nroots + 2 * m->nwall;
-    config.method = SOLVER_ADAMS;
+    config.method = model_solver_method(inst, SOLVER_ADAMS, SOLVER_BDF_DENSE);
     config.rtol = rtol;
     config.atol = atol;
     config.max_order = 5; /* as the DLPM: cheaper steps, a larger stability region */

@@ -51,3 +51,12 @@ int model_tolerance_validate(Instance *inst)
                             "error test cannot pass in double precision)",
                             rtol, MODEL_MIN_TOLERANCE);
 }
+
+SolverMethod model_solver_method(const Instance *inst, SolverMethod automatic, SolverMethod bdf)
+{
+    switch ((int)V(inst, solver)) {
+    case IntegrationMethod_adams: return SOLVER_ADAMS;
+    case IntegrationMethod_bdf: return bdf;
+    default: return automatic;
+    }
+}

@@ -1,6 +1,6 @@
 /* What the drillstring models share beyond the bit end: the head of their FMU state
  * (version, communication point, state vector, held inputs), the string_energy
- * output and the solver's relative tolerance. */
+ * output and the solver's method and relative tolerance. */
 #ifndef MODEL_COMMON_H
 #define MODEL_COMMON_H
 
@@ -8,6 +8,7 @@
 
 #include "fmi2/instance.h"
 #include "fmi2/serialize.h"
+#include "solver/solver.h"
 
 /* the inputs a model holds over a communication step, by their variable names */
 typedef struct {
@@ -46,5 +47,8 @@ int string_energy_output(unsigned int vr, double (*energy)(void *model), void *m
 double model_relative_tolerance(const Instance *inst, double model_default);
 /* rel_tolerance is 0 or at least MODEL_MIN_TOLERANCE (logs and returns 1 if not) */
 int model_tolerance_validate(Instance *inst);
+/* CVODE's method by the `solver` parameter: auto takes the model's choice for its
+ * configuration (automatic), adams SOLVER_ADAMS, bdf the model's BDF variant */
+SolverMethod model_solver_method(const Instance *inst, SolverMethod automatic, SolverMethod bdf);
 
 #endif
