@@ -27,8 +27,8 @@ run_wall_bench.py (30 s: the bit breaks free after 10 s), and the FE model of
 fe_bench.py: full order with coupling (its 'full' case: the bending DOFs stay
 at rest), the same with a lateral deflection (its 'full+lateral': all 140 DOF
 integrated, issue 15's "FE full order with coupling") and 12 modes (its
-'reduced 12', and with solver = adams its 'reduced 12, adams').  Instruction counts do not depend on load, so --jobs runs go in
-parallel.
+'reduced 12', and with solver = adams its 'reduced 12, adams').  Instruction
+counts do not depend on load, so --jobs runs go in parallel.
 
 --compare OTHER.json prints this run / OTHER per case and flags rises above
 --threshold percent (default 3); exit code 1 if a case rose (or is missing).
