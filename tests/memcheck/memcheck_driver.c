@@ -247,6 +247,16 @@ static const Case CASES[] = {
     {"wall friction at discs 2 and 3",
      {{VR_lumped_wall_friction_2, 2000.0}, {VR_lumped_wall_friction_3, 2000.0}, {0, 0}},
      0},
+    /* the other CVODE method of each model: BDF with CVODE's dense Newton matrix (dlpm,
+     * lumped), Adams on modes whose bit keeps turning (fe) */
+    {"solver bdf", {{VR_solver, IntegrationMethod_bdf}, {0, 0}}, 0},
+    {"solver adams, 12 modes, steady tanh-rational bit",
+     {{VR_solver, IntegrationMethod_adams},
+      {VR_fe_modes, 12},
+      {VR_friction_law, FrictionLaw_tanh_rational},
+      {VR_initial_state, InitialState_steady},
+      {0, 0}},
+     0},
 };
 
 /* A String parameter every instance sets (the same in all: a state carries it, and an
