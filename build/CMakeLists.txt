@@ -12,6 +12,9 @@ endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 set(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/..")
+# link-time optimisation of the FMUs where the toolchain has it (GCC and mingw-w64's do)
+include(CheckIPOSupported)
+check_ipo_supported(RESULT FMU_IPO OUTPUT FMU_IPO_WHY LANGUAGES C)
 
 # SUNDIALS, static (PIC on Linux), so the FMU carries its solver and needs nothing
 # beyond the C runtime: the version of Debian's libsundials-dev, built from Debian's
@@ -82,9 +85,14 @@ function(add_fmu NAME TABLE_DIR)
   add_library(${NAME} SHARED ${FMI_LAYER_SOURCES} ${ARGN} "${GEN}/variables.c")
   target_include_directories(${NAME} PRIVATE "${ROOT}/fmu-src" "${GEN}" "${FMI_HEADERS}" "${SUNDIALS_INCLUDE}")
   # -O3: its vectorised loops take a fifth off the FE model's instructions, 3-4 % off the
-  # others'; without -ffast-math or -march (no FMA) the results are -O2's, bit for bit
+  # others'; link-time optimisation inlines the small functions of one file that another's
+  # hot loop calls (the clocks of the wave and depth records, the solver's time): 2-7 %.
+  # Without -ffast-math or -march (no FMA) the results are -O2's, bit for bit.
   target_compile_options(${NAME} PRIVATE -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter
                          -fvisibility=hidden -O3)
+  if(FMU_IPO)
+    set_target_properties(${NAME} PROPERTIES INTERPROCEDURAL_OPTIMIZATION ON)
+  endif()
   target_compile_definitions(${NAME} PRIVATE _POSIX_C_SOURCE=200809L ${PLATFORM_DEFINITIONS})
   set(LIBRARIES "")
   set(LIBRARY_WORDS "")
