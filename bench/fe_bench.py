@@ -120,21 +120,10 @@ def run_c(exe, setters, stop, step):
 
 
 def run_fmpy(stop, step):
+    from fe_cases import STRING_A_100RPM
     from fmu_session import Drillstring
 
-    with Drillstring(
-        string_model="fe",
-        initial_state="steady",
-        friction_law="tanh_rational",
-        pipe_length=1000.0,
-        pipe_id=0.095,
-        collar_length=200.0,
-        bha_inertia=0.0,
-        bha_damping=0.0,
-        wob_setpoint=1e5,
-        drive_speed=100 * RPM,
-        logging=False,
-    ) as fmu:
+    with Drillstring(**STRING_A_100RPM, logging=False) as fmu:
         t, n, do = 0.0, int(round(stop / step)), fmu.fmu.doStep
         t0 = time.perf_counter()
         for _ in range(n):

@@ -13,25 +13,14 @@ import re
 import numpy as np
 import pytest
 
+from fe_cases import STRING_A_100RPM
 from fmu_session import Drillstring
 from lumped_cases import THREE_DOF
 
 RPM = 2 * np.pi / 60
 STATISTICS = re.compile(r"CVODE statistics \(([\w ]+), (\d+) states, (Adams|BDF)\): (\d+) steps")
 # fe_bench.py's 12-mode case: string A at 100 rpm, tanh_rational bit, steady start
-FE_MODES_100RPM = dict(
-    string_model="fe",
-    initial_state="steady",
-    friction_law="tanh_rational",
-    pipe_length=1000.0,
-    pipe_id=0.095,
-    collar_length=200.0,
-    bha_inertia=0.0,
-    bha_damping=0.0,
-    wob_setpoint=1e5,
-    drive_speed=100 * RPM,
-    fe_modes=12,
-)
+FE_MODES_100RPM = dict(STRING_A_100RPM, fe_modes=12)
 # (start values, simulated time, the model's default rel_tolerance, its own method)
 CASES = {
     "dlpm string B stick-slip": (dict(), 10.0, 1e-10, "Adams"),
