@@ -455,9 +455,9 @@ static int fe_build(Instance *inst, Fe *m, double wob_static, double omega_bendi
         atol[i] = atol[nx + i] = config.rtol * scale;
     }
     config.n = m->ns;
-    /* BDF: the bit laws' slopes near zero speed are stiff (Adams took 500 times BDF's
-     * steps on string B's Karnopp bit with 12 modes); `solver = adams` serves a string
-     * reduced to modes whose bit stays well away from zero speed */
+    /* BDF: the bit laws' slopes near zero speed are stiff (Adams took 850 times BDF's
+     * steps on string B's Karnopp bit with 12 modes, from rest); `solver = adams` serves
+     * a string reduced to modes whose bit stays well away from zero speed */
     config.method = model_solver_method(inst, SOLVER_BDF_USER, SOLVER_BDF_USER);
     config.atol = atol;
     config.rhs = rhs;
