@@ -73,7 +73,7 @@ def cases(args):
         (f"DLPM wall friction, {wall_name.split(', wall_segments')[0]} (run_wall_bench.py)", wall_params, [], 30.0)
     )
     for key in FE_CASES:
-        params = {name: value for _, name, value in fe_bench.BASE + fe_bench.CASES[key]}
+        params = dict(fe_bench.BASE, **fe_bench.CASES[key])
         label = {
             "full": "FE full order (140 DOF), coupling on",
             "full+lateral": "FE full order, lateral deflection with coupling (140 DOF integrated)",

@@ -3,7 +3,7 @@
 
 String A with the thesis bit law at 100 RPM (stick-slip), 60 s at 1 ms
 communication steps, timed in the lean C importer bench/fmu_driver.c (built
-into _build/bench/ as run_bench.py does) for
+and run as run_axial_bench.py does) for
 
   full          140 DOF, coupling on, no lateral excitation (the bending DOFs
                 stay exactly zero and are not integrated)
@@ -38,89 +38,24 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-BUILD = ROOT / "_build" / "bench"
 sys.path.insert(0, str(ROOT / "tests" / "support"))
 
+from fe_cases import STRING_A_100RPM  # noqa: E402
+from run_axial_bench import driver_setup, run_case  # noqa: E402
+
 RPM = 2 * math.pi / 60
-VR = {
-    "string_model": 1,
-    "initial_state": 3,
-    "friction_law": 4,
-    "pipe_length": 10,
-    "pipe_id": 12,
-    "collar_length": 13,
-    "bha_inertia": 22,
-    "bha_damping": 23,
-    "wob_setpoint": 52,
-    "drive_speed": 50,
-    "fe_modes": 202,
-    "solver": 42,
-    "lateral_initial_force": 208,
-    "bit_speed": 100,
-}
-BASE = [
-    ("--int", "string_model", 2),
-    ("--int", "initial_state", 2),
-    ("--int", "friction_law", 2),
-    ("--real", "pipe_length", 1000.0),
-    ("--real", "pipe_id", 0.095),
-    ("--real", "collar_length", 200.0),
-    ("--real", "bha_inertia", 0.0),
-    ("--real", "bha_damping", 0.0),
-    ("--real", "wob_setpoint", 1e5),
-    ("--real", "drive_speed", 100 * RPM),
-]
+FMU_DIR = ROOT / "_build" / "fmu"
+# the FMU start values of every case: string A at 100 rpm, and what each case adds
+BASE = STRING_A_100RPM
 CASES = {
-    "full": [],
-    "full+lateral": [("--real", "lateral_initial_force", 100.0)],
-    "reduced 12": [("--int", "fe_modes", 12)],
-    "reduced 12, adams": [("--int", "fe_modes", 12), ("--int", "solver", 2)],
+    "full": {},
+    "full+lateral": {"lateral_initial_force": 100.0},
+    "reduced 12": {"fe_modes": 12},
+    "reduced 12, adams": {"fe_modes": 12, "solver": "adams"},
 }
-
-
-def driver():
-    exe = BUILD / "fmu_driver"
-    if not exe.exists():
-        import fmpy
-
-        BUILD.mkdir(parents=True, exist_ok=True)
-        subprocess.run(
-            [
-                os.environ.get("CC", "cc"),
-                "-O2",
-                "-std=c99",
-                "-I",
-                str(Path(fmpy.__file__).parent / "c-code"),
-                str(ROOT / "bench" / "fmu_driver.c"),
-                "-o",
-                str(exe),
-                "-ldl",
-            ],
-            check=True,
-        )
-    return exe
-
-
-def run_c(exe, setters, stop, step):
-    cmd = [
-        str(exe),
-        str(ROOT / "_build/fmu/binaries/linux64/Drillstring.so"),
-        str(ROOT / "_build/fmu"),
-        "--stop",
-        repr(stop),
-        "--step",
-        repr(step),
-        "--output",
-        str(VR["bit_speed"]),
-    ]
-    for flag, name, value in BASE + setters:
-        cmd += [flag, f"{VR[name]}={value!r}"]
-    r = subprocess.run(cmd, capture_output=True, text=True, check=True)
-    return json.loads(r.stdout.strip().splitlines()[-1])
 
 
 def run_fmpy(stop, step):
-    from fe_cases import STRING_A_100RPM
     from fmu_session import Drillstring
 
     with Drillstring(**STRING_A_100RPM, logging=False) as fmu:
@@ -219,11 +154,12 @@ def main():
     ap.add_argument("--repeat", type=int, default=3, help="repeats of each timed C run")
     ap.add_argument("--scipy-stop", type=float, default=10.0, help="simulated time of the scipy reference [s]")
     args = ap.parse_args()
-    exe = driver()
+    so, var, enums, exe = driver_setup(FMU_DIR)
     rtf = {name: [] for name in CASES}
     for _ in range(args.repeat):
-        for name, setters in CASES.items():
-            rtf[name].append(run_c(exe, setters, args.stop, args.step)["realtime_factor"])
+        for name, extra in CASES.items():
+            run = run_case(exe, so.resolve(), FMU_DIR, var, enums, dict(BASE, **extra), args.stop, args.step)
+            rtf[name].append(run["realtime_factor"])
     out = {
         "load_average": os.getloadavg(),
         "c_driver_realtime_factor": {n: statistics.median(v) for n, v in rtf.items()},

@@ -15,6 +15,9 @@ set(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/..")
 # link-time optimisation of the FMUs where the toolchain has it (GCC and mingw-w64's do)
 include(CheckIPOSupported)
 check_ipo_supported(RESULT FMU_IPO OUTPUT FMU_IPO_WHY LANGUAGES C)
+if(NOT FMU_IPO)
+  message(STATUS "FMUs built without link-time optimisation: ${FMU_IPO_WHY}")
+endif()
 
 # SUNDIALS, static (PIC on Linux), so the FMU carries its solver and needs nothing
 # beyond the C runtime: the version of Debian's libsundials-dev, built from Debian's

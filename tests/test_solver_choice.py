@@ -13,11 +13,10 @@ import re
 import numpy as np
 import pytest
 
-from fe_cases import STRING_A_100RPM
+from fe_cases import RPM, STRING_A_100RPM
 from fmu_session import Drillstring
 from lumped_cases import THREE_DOF
 
-RPM = 2 * np.pi / 60
 STATISTICS = re.compile(r"CVODE statistics \(([\w ]+), (\d+) states, (Adams|BDF)\): (\d+) steps")
 # fe_bench.py's 12-mode case: string A at 100 rpm, tanh_rational bit, steady start
 FE_MODES_100RPM = dict(STRING_A_100RPM, fe_modes=12)
